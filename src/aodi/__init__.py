@@ -1,0 +1,1 @@
+"""aodi: additive-output-decomposition dynamic-inversion tracking control."""

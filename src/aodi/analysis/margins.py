@@ -1,0 +1,115 @@
+"""Gain, phase and delay margins of the equivalent unity-feedback loop ``L = C G``.
+
+Computed from the exact frequency response (delay included) with the
+conventions of MATLAB's ``allmargin`` / python-control's
+``stability_margins``:
+
+* gain crossovers ``|L(j w_c)| = 1``; phase margin ``PM = 180 + arg L`` in
+  degrees, wrapped to (-180, 180];
+* phase crossovers ``arg L(j w_p) = -180 (mod 360)``; gain margin
+  ``GM = 1 / |L(j w_p)|``, the one closest to 0 dB reported; crossovers
+  where ``|L| < 1e-3`` (above 60 dB of margin; a delay makes infinitely
+  many) are not listed;
+* delay margin: the least extra input delay that destabilises the loop,
+  ``min over w_c of PM_rad / w_c`` with ``PM_rad`` wrapped to [0, 2 pi).
+
+Crossings are bracketed on a grid that resolves the delay and refined by
+Brent's method (:func:`scipy.optimize.brentq`) to ``xtol = 1e-12 w``.
+Margins describe robustness of a stable loop; for an unstable loop they are
+still returned but mean little.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import brentq
+
+from ..loop import ClosedLoop
+from ._grid import frequency_grid, rolloff_frequency
+
+#: Phase crossovers where |L| is below this (gain margin above 60 dB) are not listed.
+MIN_LOOP_GAIN = 1e-3
+
+__all__ = ["Margins", "stability_margins"]
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Stability margins of ``L = C G``; ``inf`` where a crossing does not exist."""
+
+    gain_margin: float
+    gain_margin_db: float
+    phase_crossover: float
+    phase_margin: float
+    gain_crossover: float
+    delay_margin: float
+    gain_crossovers: tuple[float, ...]
+    phase_crossovers: tuple[float, ...]
+
+
+def _crossings(fun: NDArray[np.float64], w: NDArray[np.float64], f: object) -> list[float]:
+    """Refined roots of the scalar function *f* at sign changes of *fun* on grid *w*."""
+    out: list[float] = []
+    idx = np.flatnonzero(np.sign(fun[:-1]) * np.sign(fun[1:]) < 0)
+    for i in idx:
+        a, b = float(w[i]), float(w[i + 1])
+        out.append(float(brentq(f, a, b, xtol=1e-12 * a, rtol=4 * np.finfo(float).eps)))  # type: ignore[arg-type]
+    return out
+
+
+def stability_margins(loop: ClosedLoop) -> Margins:
+    """Gain, phase and delay margins of *loop* (see the module docstring).
+
+    >>> from aodi.models import TransferFunction
+    >>> from aodi.controller import AODIDesign
+    >>> Gp = TransferFunction([1.0], [1.0, 1.0])
+    >>> m = stability_margins(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), Gp))
+    >>> round(m.gain_crossover, 9), round(m.phase_margin, 6)  # L = 1/(0.1 s): w_c = 10, PM = 90
+    (10.0, 90.0)
+    """
+    models = [loop.design.Gp, loop.design.Q, loop.G]
+    rational = ClosedLoop(loop.design, loop.G.rational())
+    top = rolloff_frequency(lambda x: np.abs(rational.loop_gain(x)), models, level=MIN_LOOP_GAIN)
+    w = frequency_grid(models, delay=loop.delay, delay_until=top)
+    L = loop.loop_gain(w)
+    finite = np.isfinite(L) & (L != 0)
+    w, L = w[finite], L[finite]
+
+    def log_mag(x: float) -> float:
+        return float(np.log(np.abs(loop.loop_gain(np.array([x]))[0])))
+
+    def imag_part(x: float) -> float:
+        v = loop.loop_gain(np.array([x]))[0]
+        return float(v.imag / abs(v))
+
+    wc = _crossings(np.log(np.abs(L)), w, log_mag)
+    # Phase crossovers: Im L changes sign while Re L < 0.
+    cand = _crossings(L.imag / np.abs(L), w, imag_part)
+    wp = [
+        x
+        for x in cand
+        if loop.loop_gain(np.array([x]))[0].real < 0
+        and abs(loop.loop_gain(np.array([x]))[0]) >= MIN_LOOP_GAIN
+    ]
+
+    if wc:
+        lc = loop.loop_gain(np.array(wc))
+        pm_all = np.degrees(np.angle(-lc))  # 180 + arg L, wrapped to (-180, 180]
+        i = int(np.argmin(np.abs(pm_all)))
+        pm, w_c = float(pm_all[i]), float(wc[i])
+        dm_all = np.mod(np.radians(pm_all), 2 * np.pi) / np.asarray(wc)
+        dm = float(np.min(dm_all))
+    else:
+        pm, w_c, dm = math.inf, math.nan, math.inf
+    if wp:
+        gm_all = 1.0 / np.abs(loop.loop_gain(np.array(wp)))
+        j = int(np.argmin(np.abs(np.log(gm_all))))
+        gm, w_p = float(gm_all[j]), float(wp[j])
+    else:
+        gm, w_p = math.inf, math.nan
+    gm_db = 20 * math.log10(gm) if math.isfinite(gm) else math.inf
+    return Margins(gm, gm_db, w_p, pm, w_c, dm, tuple(wc), tuple(wp))

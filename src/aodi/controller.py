@@ -1,0 +1,197 @@
+"""The AOD-DI tracking controller of Quan & Cai (2012), eqs. (13)-(14).
+
+Given a primary model ``Gp`` and a low-pass filter ``Q``::
+
+    d_l_hat = y - Gp u                  (13)  observer of the lumped disturbance
+    u       = Gp^-1 Q (r - d_l_hat)     (14)  dynamic inversion through Q
+
+which is the unity-feedback loop ``u = C (r - y)`` with
+``C = Q / ((1 - Q) Gp)``.
+
+>>> from aodi.models import TransferFunction
+>>> Gp = TransferFunction([1.76], [1.0, 0.8761])
+>>> design = AODIDesign(Gp, lowpass(0.1))
+>>> design.Q.den.tolist()          # 1 / (0.1 s + 1), monic: 10 / (s + 10)
+[1.0, 10.0]
+>>> design.Q.dcgain()
+1.0
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import AssumptionError, ModelError
+from .models import TransferFunction
+from .statespace import StateSpace, append, close_loop
+
+__all__ = ["AODIDesign", "lowpass", "minimum_filter_order"]
+
+#: Tolerance on |Q(0) - 1| accepted as Q(0) = 1.
+Q_DC_TOLERANCE = 1e-9
+
+
+def minimum_filter_order(Gp: TransferFunction) -> int:
+    """Smallest N for which ``Gp^-1 / (eps s + 1)^N`` is proper: ``max(1, reldeg(Gp))``.
+
+    N is at least 1 because ``Q`` must be strictly proper for the observer
+    loop to be well posed (the paper's Section II) and ``1 - Q`` must vanish
+    at ``s = 0`` only, not identically.
+    """
+    return max(1, Gp.relative_degree)
+
+
+def lowpass(eps: float, order: int = 1) -> TransferFunction:
+    """The paper's filter family ``Q(s) = 1 / (eps s + 1)^order``, with ``Q(0) = 1`` exactly.
+
+    Raises ModelError for ``eps <= 0`` or an order below one.
+    """
+    e = float(eps)
+    if not np.isfinite(e) or e <= 0.0:
+        raise ModelError(f"filter time constant eps must be finite and > 0, got {eps!r}")
+    if int(order) != order or order < 1:
+        raise ModelError(f"filter order N must be an integer >= 1, got {order!r}")
+    den = np.poly(np.full(int(order), -1.0 / e))
+    return TransferFunction([den[-1]], den)  # numerator == den(0): Q(0) = 1 to the last bit
+
+
+@dataclass(frozen=True)
+class AODIDesign:
+    """An AOD-DI controller built from a primary model ``Gp`` and a filter ``Q``.
+
+    The paper's assumptions are checked at construction; each violation
+    raises :class:`~aodi.errors.AssumptionError` naming it and the fix:
+
+    * ``Gp`` has no delay and is minimum phase (it is inverted),
+    * ``Gp`` is stable (the observer runs ``Gp`` in open loop),
+    * ``Q`` is stable, strictly proper, delay-free and ``Q(0) = 1``,
+    * ``Gp^-1 Q`` is proper: ``reldeg(Q) >= reldeg(Gp)``.
+
+    Use :meth:`from_eps` for the paper's filter family.
+    """
+
+    Gp: TransferFunction
+    Q: TransferFunction
+
+    def __post_init__(self) -> None:
+        gp, q = self.Gp, self.Q
+        if not isinstance(gp, TransferFunction) or not isinstance(q, TransferFunction):
+            raise ModelError("Gp and Q must be aodi.models.TransferFunction objects")
+        if gp.delay:
+            raise AssumptionError(
+                f"Gp must be delay-free (it is inverted, and a delay cannot be); it has delay "
+                f"{gp.delay} s. Put the delay in the true plant G: the additive output "
+                "decomposition lumps it into d_l."
+            )
+        if gp.is_zero:
+            raise AssumptionError("Gp is identically zero and cannot be inverted")
+        if not gp.is_minimum_phase:
+            raise AssumptionError(
+                f"Gp must be minimum phase (Theorem 1, i)), but it has zeros "
+                f"{_fmt_roots(gp.zeros()[gp.zeros().real >= 0])} in the closed right half-plane. "
+                "Choose a minimum-phase primary model, e.g. drop or mirror those zeros."
+            )
+        if not gp.is_stable:
+            raise AssumptionError(
+                f"Gp must be stable so that the observer d_l_hat = y - Gp u can be realised, "
+                f"but it has poles {_fmt_roots(gp.poles()[gp.poles().real >= 0])} in the closed "
+                "right half-plane. Stabilise the plant first (as the paper does for the two "
+                "carts) and take Gp as a model of the stabilised plant."
+            )
+        if q.delay:
+            raise AssumptionError("Q must be delay-free")
+        if not q.is_stable:
+            raise AssumptionError("Q must be stable (Theorem 1, i)); choose eps > 0")
+        if not q.is_strictly_proper:
+            raise AssumptionError(
+                "Q must be strictly proper so that the observer loop is realisable "
+                "(Section II of the paper); use Q = 1/(eps s + 1)^N with N >= 1"
+            )
+        if abs(q.dcgain() - 1.0) > Q_DC_TOLERANCE:
+            raise AssumptionError(
+                f"Q(0) must be 1 for zero steady-state error (Theorem 3); it is {q.dcgain()!r}. "
+                "Scale the numerator of Q."
+            )
+        if q.relative_degree < gp.relative_degree:
+            raise AssumptionError(
+                f"Gp^-1 Q must be proper: the relative degree of Q ({q.relative_degree}) is "
+                f"below that of Gp ({gp.relative_degree}). Use N >= {gp.relative_degree} in "
+                "Q = 1/(eps s + 1)^N."
+            )
+
+    @classmethod
+    def from_eps(cls, Gp: TransferFunction, eps: float, order: int | None = None) -> AODIDesign:
+        """Design with ``Q = 1/(eps s + 1)^N``; N defaults to :func:`minimum_filter_order`."""
+        n = minimum_filter_order(Gp) if order is None else order
+        if int(n) != n or n < 1:
+            raise ModelError(f"filter order N must be an integer >= 1, got {order!r}")
+        if n < Gp.relative_degree:
+            raise AssumptionError(
+                f"filter order N = {n} is below the relative degree of Gp "
+                f"({Gp.relative_degree}), so Gp^-1 Q would be improper; use N >= "
+                f"{Gp.relative_degree}"
+            )
+        return cls(Gp, lowpass(eps, int(n)))
+
+    # -- transfer functions of the controller ------------------------------
+    @cached_property
+    def inverse_filter(self) -> TransferFunction:
+        """``Gp^-1 Q = (den_p num_Q) / (num_p den_Q)``: proper by construction."""
+        gp, q = self.Gp, self.Q
+        return TransferFunction(np.polymul(gp.den, q.num), np.polymul(gp.num, q.den))
+
+    @cached_property
+    def one_minus_q_den(self) -> NDArray[np.float64]:
+        """Numerator of ``1 - Q``, i.e. ``den_Q - num_Q`` (its constant term is 0)."""
+        q = self.Q
+        return np.asarray(np.polysub(q.den, q.num), dtype=np.float64)
+
+    @cached_property
+    def equivalent_controller(self) -> TransferFunction:
+        """The unity-feedback controller ``C = Q / ((1 - Q) Gp)``, ``u = C (r - y)``.
+
+        ``C = (den_p num_Q) / (num_p (den_Q - num_Q))``; it has a pole at
+        ``s = 0`` (integral action) because ``Q(0) = 1``.
+        """
+        gp, q = self.Gp, self.Q
+        return TransferFunction(np.polymul(gp.den, q.num), np.polymul(gp.num, self.one_minus_q_den))
+
+    def controller_frequency_response(self, omega: NDArray[np.float64]) -> NDArray[np.complex128]:
+        """``C(j omega)`` evaluated factor by factor (no polynomial products)."""
+        s = 1j * np.asarray(omega, dtype=np.float64)
+        gp, q = self.Gp, self.Q
+        return np.asarray(
+            (np.polyval(gp.den, s) * np.polyval(q.num, s))
+            / (np.polyval(gp.num, s) * np.polyval(self.one_minus_q_den, s)),
+            dtype=np.complex128,
+        )
+
+    # -- realisations ------------------------------------------------------
+    @cached_property
+    def observer_ss(self) -> StateSpace:
+        """The observer form (13)-(14) in state space.
+
+        Inputs ``[r, y]``, outputs ``[u, d_l_hat]``; states: those of
+        ``Gp^-1 Q`` followed by those of the internal model ``Gp``. The
+        internal model's poles (stable by assumption) are fixed modes of any
+        loop this controller closes.
+        """
+        inv = self.inverse_filter.to_ss()  # in: w, out: u
+        model = self.Gp.to_ss()  # in: u, out: y_p
+        blocks = append(inv, model)  # inputs [w, u_model], outputs [u, y_p]
+        # w = r - y + y_p ;  u_model = u ;  external inputs [r, y]
+        return close_loop(
+            blocks,
+            M=[[0.0, 1.0], [1.0, 0.0]],
+            N=[[1.0, -1.0], [0.0, 0.0]],
+            outputs=[[1.0, 0.0], [0.0, -1.0]],
+            feedthrough=[[0.0, 0.0], [0.0, 1.0]],
+        )
+
+
+def _fmt_roots(roots: NDArray[np.complex128]) -> str:
+    return "[" + ", ".join(f"{complex(r):.4g}" for r in roots) + "]"

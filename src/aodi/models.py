@@ -1,0 +1,325 @@
+"""SISO continuous-time transfer functions with an exact input delay.
+
+:class:`TransferFunction` is immutable and validated once, at construction.
+Its delay is exact everywhere: :meth:`TransferFunction.freqresp` multiplies by
+``exp(-1j * omega * delay)``, simulations delay the signal, and a Pade
+approximation exists only through the explicit :meth:`TransferFunction.pade`.
+
+Coefficients are in descending powers of ``s`` (the convention of
+``scipy.signal`` and python-control). The denominator is normalised to be
+monic.
+
+>>> G = TransferFunction([2.0], [1.0, 1.0], delay=0.05)
+>>> G.dcgain()
+2.0
+>>> G.relative_degree
+1
+>>> float(abs(G.freqresp([1.0])[0]))  # |2 / (j + 1)| = sqrt(2); the delay has modulus 1
+1.4142135623730951
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import control
+import numpy as np
+import scipy.signal
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import ModelError
+from .statespace import StateSpace
+
+__all__ = ["TransferFunction", "as_coefficients"]
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+
+def as_coefficients(values: ArrayLike, what: str) -> FloatArray:
+    """Return *values* as a read-only 1-D float array with leading zeros removed.
+
+    Raises :class:`~aodi.errors.ModelError` for complex, non-finite, empty or
+    multi-dimensional input. An all-zero array becomes ``[0.0]``.
+    """
+    try:
+        arr = np.asarray(values)
+    except (TypeError, ValueError) as exc:  # ragged lists and the like
+        raise ModelError(f"{what} must be a list of real numbers, got {values!r}") from exc
+    if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
+        raise ModelError(f"{what} must be a list of real numbers, got {values!r}")
+    if np.iscomplexobj(arr):
+        if np.any(arr.imag != 0):
+            raise ModelError(f"{what} must be real, got complex values {values!r}")
+        arr = arr.real
+    arr = np.atleast_1d(arr.astype(np.float64))
+    if arr.ndim != 1:
+        raise ModelError(f"{what} must be one-dimensional, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ModelError(f"{what} is empty; give at least one coefficient")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(
+            f"{what} has NaN or infinite entries ({values!r}); every coefficient must be finite"
+        )
+    nonzero = np.flatnonzero(arr)
+    arr = arr[nonzero[0] :] if nonzero.size else np.zeros(1)
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
+
+
+def _check_delay(delay: float) -> float:
+    try:
+        tau = float(delay)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"delay must be a real number of seconds, got {delay!r}") from exc
+    if not np.isfinite(tau):
+        raise ModelError(f"delay must be finite, got {delay!r}")
+    if tau < 0:
+        raise ModelError(
+            f"delay must be >= 0 (a negative delay is a prediction, not causal), got {tau}"
+        )
+    return tau
+
+
+class TransferFunction:
+    """A proper SISO transfer function ``num(s) / den(s) * exp(-s * delay)``.
+
+    Parameters
+    ----------
+    num, den
+        Polynomial coefficients in descending powers of ``s``.
+    delay
+        Input time delay in seconds (``>= 0``), kept exact.
+
+    Raises
+    ------
+    ModelError
+        If a coefficient is NaN or infinite, the denominator is zero, the
+        transfer function is improper (numerator degree above denominator
+        degree), or the delay is negative or not finite.
+    """
+
+    __slots__ = ("_delay", "_den", "_num")
+
+    def __init__(self, num: ArrayLike, den: ArrayLike, delay: float = 0.0) -> None:
+        n = as_coefficients(num, "numerator")
+        d = as_coefficients(den, "denominator")
+        if d.size == 1 and d[0] == 0.0:
+            raise ModelError("denominator is zero; a transfer function needs a nonzero denominator")
+        if n.size > d.size and not (n.size == 1 or np.all(n == 0)):
+            raise ModelError(
+                f"transfer function is improper: numerator degree {n.size - 1} exceeds "
+                f"denominator degree {d.size - 1}; a physical model (and every model aodi "
+                "handles) must be proper. Add poles or drop high-order numerator terms."
+            )
+        lead = d[0]
+        n = n / lead
+        d = d / lead
+        n.setflags(write=False)
+        d.setflags(write=False)
+        self._num: FloatArray = n
+        self._den: FloatArray = d
+        self._delay = _check_delay(delay)
+
+    # -- construction -----------------------------------------------------
+    @classmethod
+    def from_zpk(
+        cls,
+        zeros: Sequence[complex] | ArrayLike,
+        poles: Sequence[complex] | ArrayLike,
+        gain: float,
+        delay: float = 0.0,
+    ) -> TransferFunction:
+        """Build from zeros, poles and the leading gain ``k`` of ``k prod(s - z) / prod(s - p)``.
+
+        Complex roots must come in conjugate pairs.
+
+        >>> TransferFunction.from_zpk([], [-1.0, -2.0], 2.0).den.tolist()
+        [1.0, 3.0, 2.0]
+        """
+        num = _real_poly(zeros, "zeros") * float(gain)
+        den = _real_poly(poles, "poles")
+        return cls(num, den, delay)
+
+    def with_delay(self, delay: float) -> TransferFunction:
+        """Return a copy with the delay replaced."""
+        return TransferFunction(self._num, self._den, delay)
+
+    def rational(self) -> TransferFunction:
+        """Return the delay-free (rational) part ``num / den``."""
+        return TransferFunction(self._num, self._den, 0.0)
+
+    # -- attributes -------------------------------------------------------
+    @property
+    def num(self) -> FloatArray:
+        """Numerator coefficients, descending powers of ``s`` (read-only)."""
+        return self._num
+
+    @property
+    def den(self) -> FloatArray:
+        """Monic denominator coefficients, descending powers of ``s`` (read-only)."""
+        return self._den
+
+    @property
+    def delay(self) -> float:
+        """Input delay in seconds."""
+        return self._delay
+
+    @property
+    def order(self) -> int:
+        """Degree of the denominator."""
+        return self._den.size - 1
+
+    @property
+    def is_zero(self) -> bool:
+        """True if the numerator is identically zero."""
+        return bool(np.all(self._num == 0.0))
+
+    @property
+    def relative_degree(self) -> int:
+        """Denominator degree minus numerator degree (``>= 0``)."""
+        if self.is_zero:
+            return self.order
+        return self._den.size - self._num.size
+
+    @property
+    def is_proper(self) -> bool:
+        """Always True: improper transfer functions are rejected at construction."""
+        return self.relative_degree >= 0
+
+    @property
+    def is_strictly_proper(self) -> bool:
+        """True if the relative degree is at least one (no direct feed-through)."""
+        return self.relative_degree >= 1
+
+    def poles(self) -> ComplexArray:
+        """Roots of the denominator."""
+        return np.roots(self._den).astype(np.complex128)
+
+    def zeros(self) -> ComplexArray:
+        """Roots of the numerator (finite zeros)."""
+        if self.is_zero:
+            return np.zeros(0, dtype=np.complex128)
+        return np.roots(self._num).astype(np.complex128)
+
+    @property
+    def is_stable(self) -> bool:
+        """True if every pole has a strictly negative real part."""
+        p = self.poles()
+        return bool(np.all(p.real < 0.0))
+
+    @property
+    def is_minimum_phase(self) -> bool:
+        """True if every finite zero has a strictly negative real part and there is no delay.
+
+        A delay is non-minimum-phase: its inverse would be a prediction.
+        """
+        if self._delay > 0.0 or self.is_zero:
+            return False
+        z = self.zeros()
+        return bool(np.all(z.real < 0.0))
+
+    def dcgain(self) -> float:
+        """Steady-state gain ``num(0) / den(0)``; ``inf`` (signed) for a pole at the origin.
+
+        Raises ModelError if numerator and denominator both vanish at ``s = 0``
+        (a cancelling factor ``s``); remove it first.
+        """
+        n0 = float(self._num[-1])
+        d0 = float(self._den[-1])
+        if d0 == 0.0:
+            if n0 == 0.0:
+                raise ModelError(
+                    "numerator and denominator share a factor s; cancel it before asking for "
+                    "the DC gain"
+                )
+            return float(np.copysign(np.inf, n0 * self._lowest_den_coefficient()))
+        return n0 / d0
+
+    def _lowest_den_coefficient(self) -> float:
+        nz = np.flatnonzero(self._den)
+        return float(self._den[nz[-1]])
+
+    # -- evaluation -------------------------------------------------------
+    def evaluate(self, s: ArrayLike) -> ComplexArray:
+        """Evaluate at complex points *s* (any shape), delay included."""
+        s_arr = np.asarray(s, dtype=np.complex128)
+        value = np.polyval(self._num, s_arr) / np.polyval(self._den, s_arr)
+        if self._delay:
+            value = value * np.exp(-s_arr * self._delay)
+        return np.asarray(value, dtype=np.complex128)
+
+    __call__ = evaluate
+
+    def freqresp(self, omega: ArrayLike) -> ComplexArray:
+        """Frequency response at angular frequencies *omega* (rad/s), exact delay."""
+        w = np.asarray(omega, dtype=np.float64)
+        return self.evaluate(1j * w)
+
+    # -- conversions ------------------------------------------------------
+    def to_ss(self) -> StateSpace:
+        """A balanced state-space realisation of the rational part, delay carried along."""
+        if self.is_zero:
+            return StateSpace(
+                np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[0.0]], delay=self._delay
+            )
+        a, b, c, d = scipy.signal.tf2ss(self._num, self._den)
+        return StateSpace(a, b, c, d, delay=self._delay).balanced()
+
+    @classmethod
+    def from_ss(cls, sys: StateSpace) -> TransferFunction:
+        """Transfer function of a SISO :class:`~aodi.statespace.StateSpace` (delay kept)."""
+        if sys.n_inputs != 1 or sys.n_outputs != 1:
+            raise ModelError(
+                f"only SISO systems convert to a TransferFunction; this one has "
+                f"{sys.n_inputs} inputs and {sys.n_outputs} outputs. Select one channel first."
+            )
+        if sys.n_states == 0:
+            return cls([float(sys.D[0, 0])], [1.0], sys.delay)
+        num, den = scipy.signal.ss2tf(sys.A, sys.B, sys.C, sys.D)
+        return cls(num[0], den, sys.delay)
+
+    def pade(self, order: int) -> TransferFunction:
+        """Explicit rational approximation: the delay replaced by a Pade approximant.
+
+        Uses :func:`control.pade` of the given *order* (numerator and
+        denominator of equal degree). The result has ``delay == 0``.
+        """
+        if int(order) != order or order < 1:
+            raise ModelError(f"Pade order must be a positive integer, got {order!r}")
+        if self._delay == 0.0:
+            return self
+        pn, pd = control.pade(self._delay, int(order))
+        return TransferFunction(np.polymul(self._num, pn), np.polymul(self._den, pd))
+
+    def __repr__(self) -> str:
+        tail = f", delay={self._delay!r}" if self._delay else ""
+        return f"TransferFunction(num={self._num.tolist()!r}, den={self._den.tolist()!r}{tail})"
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, TransferFunction):
+            return NotImplemented
+        return (
+            np.array_equal(self._num, other._num)
+            and np.array_equal(self._den, other._den)
+            and self._delay == other._delay
+        )
+
+    def __hash__(self) -> int:
+        return hash((self._num.tobytes(), self._den.tobytes(), self._delay))
+
+
+def _real_poly(roots: ArrayLike, what: str) -> FloatArray:
+    r = np.atleast_1d(np.asarray(roots, dtype=np.complex128))
+    if r.ndim != 1:
+        raise ModelError(f"{what} must be a one-dimensional list")
+    if not np.all(np.isfinite(r)):
+        raise ModelError(f"{what} must be finite, got {roots!r}")
+    if r.size == 0:
+        return np.ones(1)
+    pos = np.sort_complex(r[r.imag > 0])
+    neg = np.sort_complex(np.conj(r[r.imag < 0]))
+    if pos.size != neg.size or not np.allclose(pos, neg, rtol=1e-10, atol=1e-12):
+        raise ModelError(f"complex {what} must come in conjugate pairs, got {roots!r}")
+    return np.asarray(np.real(np.poly(r)), dtype=np.float64)

@@ -1,0 +1,215 @@
+"""Continuous-time state-space models and their interconnection.
+
+:class:`StateSpace` is immutable (its arrays are read-only) and validated at
+construction. Interconnections are formed here, in state space, by the two
+operations every block diagram reduces to:
+
+* :func:`append` puts systems side by side (block-diagonal), and
+* :func:`close_loop` closes static connections ``u = M y + N w`` around the
+  appended system, solving the algebraic loop through the direct
+  feed-through once, with a clear error if it is singular.
+
+No polynomial is multiplied on the way, so no spurious roots are bred.
+
+>>> import numpy as np
+>>> integrator = StateSpace([[0.0]], [[1.0]], [[1.0]], [[0.0]])
+>>> loop = close_loop(integrator, M=[[-1.0]], N=[[1.0]])  # unity negative feedback
+>>> loop.poles().real.tolist()
+[-1.0]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import ModelError
+
+__all__ = ["StateSpace", "append", "close_loop"]
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+
+def _matrix(values: ArrayLike, name: str) -> FloatArray:
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.ndim != 2:
+        raise ModelError(f"{name} must be a 2-D matrix, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ModelError(f"{name} has NaN or infinite entries; every entry must be finite")
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
+
+
+class StateSpace:
+    """``x' = A x + B u(t - delay)``, ``y = C x + D u(t - delay)``.
+
+    The delay, in seconds, acts on every input. Shapes are checked: ``A`` is
+    ``n x n``, ``B`` is ``n x m``, ``C`` is ``p x n``, ``D`` is ``p x m``.
+    """
+
+    __slots__ = ("A", "B", "C", "D", "delay")
+
+    A: FloatArray
+    B: FloatArray
+    C: FloatArray
+    D: FloatArray
+    delay: float
+
+    def __init__(
+        self, A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, *, delay: float = 0.0
+    ) -> None:
+        a, b, c, d = (_matrix(m, nm) for m, nm in ((A, "A"), (B, "B"), (C, "C"), (D, "D")))
+        n = a.shape[0]
+        if a.shape != (n, n):
+            raise ModelError(f"A must be square, got shape {a.shape}")
+        p, m = d.shape
+        if b.shape != (n, m):
+            raise ModelError(f"B has shape {b.shape} but should be {(n, m)} (states x inputs)")
+        if c.shape != (p, n):
+            raise ModelError(f"C has shape {c.shape} but should be {(p, n)} (outputs x states)")
+        tau = float(delay)
+        if not np.isfinite(tau) or tau < 0:
+            raise ModelError(f"delay must be finite and >= 0, got {delay!r}")
+        for name, value in (("A", a), ("B", b), ("C", c), ("D", d), ("delay", tau)):
+            object.__setattr__(self, name, value)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError("StateSpace is immutable; build a new one instead")
+
+    @property
+    def n_states(self) -> int:
+        return int(self.A.shape[0])
+
+    @property
+    def n_inputs(self) -> int:
+        return int(self.D.shape[1])
+
+    @property
+    def n_outputs(self) -> int:
+        return int(self.D.shape[0])
+
+    def poles(self) -> ComplexArray:
+        """Eigenvalues of ``A``."""
+        if self.n_states == 0:
+            return np.zeros(0, dtype=np.complex128)
+        return np.asarray(scipy.linalg.eigvals(self.A), dtype=np.complex128)
+
+    @property
+    def is_stable(self) -> bool:
+        """True if every eigenvalue of ``A`` has a strictly negative real part."""
+        return bool(np.all(self.poles().real < 0.0))
+
+    def evaluate(self, s: ArrayLike) -> ComplexArray:
+        """Transfer matrix at complex points *s*; shape ``s.shape + (p, m)``, delay included."""
+        s_arr = np.asarray(s, dtype=np.complex128)
+        flat = s_arr.reshape(-1)
+        n = self.n_states
+        out = np.broadcast_to(self.D.astype(np.complex128), (flat.size, *self.D.shape)).copy()
+        if n:
+            eye = np.eye(n)
+            lhs = flat[:, None, None] * eye[None] - self.A[None]
+            x = np.linalg.solve(lhs, np.broadcast_to(self.B, (flat.size, *self.B.shape)))
+            out += self.C[None] @ x
+        if self.delay:
+            out *= np.exp(-flat * self.delay)[:, None, None]
+        return out.reshape(*s_arr.shape, *self.D.shape)
+
+    def freqresp(self, omega: ArrayLike) -> ComplexArray:
+        """Frequency response at *omega* (rad/s), shape ``omega.shape + (p, m)``."""
+        return self.evaluate(1j * np.asarray(omega, dtype=np.float64))
+
+    def balanced(self) -> StateSpace:
+        """A diagonally rescaled copy with better-conditioned matrices.
+
+        Uses :func:`scipy.linalg.matrix_balance` (no permutation) on ``A``; the
+        transfer function is unchanged.
+        """
+        if self.n_states == 0:
+            return self
+        _, (scale, _perm) = scipy.linalg.matrix_balance(self.A, permute=False, separate=True)
+        a = self.A * (1.0 / scale)[:, None] * scale[None, :]
+        b = self.B / scale[:, None]
+        c = self.C * scale[None, :]
+        return StateSpace(a, b, c, self.D, delay=self.delay)
+
+    def select(self, outputs: Sequence[int], inputs: Sequence[int]) -> StateSpace:
+        """The sub-system from the chosen inputs to the chosen outputs."""
+        o = list(outputs)
+        i = list(inputs)
+        return StateSpace(
+            self.A, self.B[:, i], self.C[o, :], self.D[np.ix_(o, i)], delay=self.delay
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"StateSpace(states={self.n_states}, inputs={self.n_inputs}, "
+            f"outputs={self.n_outputs}, delay={self.delay})"
+        )
+
+
+def append(*systems: StateSpace) -> StateSpace:
+    """Block-diagonal union: inputs, outputs and states stacked in order.
+
+    Delays are not allowed here (they would differ per block); a loop with a
+    delay is simulated or analysed with the delay kept outside the rational
+    interconnection.
+    """
+    if any(sys.delay for sys in systems):
+        raise ModelError("append() takes delay-free systems; keep delays outside the algebra")
+    return StateSpace(
+        scipy.linalg.block_diag(*(s.A for s in systems)),
+        scipy.linalg.block_diag(*(s.B for s in systems)),
+        scipy.linalg.block_diag(*(s.C for s in systems)),
+        scipy.linalg.block_diag(*(s.D for s in systems)),
+    )
+
+
+def close_loop(
+    sys: StateSpace,
+    *,
+    M: ArrayLike,
+    N: ArrayLike,
+    outputs: ArrayLike | None = None,
+    feedthrough: ArrayLike | None = None,
+) -> StateSpace:
+    """Close static connections around *sys*.
+
+    The inputs of *sys* become ``u = M y + N w``, where ``y`` are its outputs
+    and ``w`` the new external inputs. The new outputs are
+    ``z = outputs @ y + feedthrough @ w`` (all of ``y`` if *outputs* is
+    omitted). Raises ModelError if ``I - M D`` is singular (an ill-posed
+    algebraic loop).
+    """
+    m_mat = np.asarray(M, dtype=np.float64)
+    n_mat = np.asarray(N, dtype=np.float64)
+    p, m = sys.n_outputs, sys.n_inputs
+    if m_mat.shape != (m, p):
+        raise ModelError(f"M has shape {m_mat.shape} but should be {(m, p)} (inputs x outputs)")
+    if n_mat.ndim != 2 or n_mat.shape[0] != m:
+        raise ModelError(f"N has shape {n_mat.shape} but should have {m} rows")
+    sel = np.eye(p) if outputs is None else np.asarray(outputs, dtype=np.float64)
+    ff = (
+        np.zeros((sel.shape[0], n_mat.shape[1]))
+        if feedthrough is None
+        else np.asarray(feedthrough, dtype=np.float64)
+    )
+    loop = np.eye(m) - m_mat @ sys.D
+    if np.linalg.cond(loop) > 1e12:
+        raise ModelError(
+            "the interconnection is ill-posed: I - M D is singular (an algebraic loop "
+            "through direct feed-through); make one block strictly proper"
+        )
+    # u = (I - M D)^-1 (M C x + N w)
+    ku = np.linalg.solve(loop, np.hstack([m_mat @ sys.C, n_mat]))
+    kx, kw = ku[:, : sys.n_states], ku[:, sys.n_states :]
+    a = sys.A + sys.B @ kx
+    b = sys.B @ kw
+    # y = C x + D u
+    cy = sys.C + sys.D @ kx
+    dy = sys.D @ kw
+    return StateSpace(a, b, sel @ cy, sel @ dy + ff)
