@@ -53,12 +53,12 @@ class Margins:
 
 def _crossings(fun: NDArray[np.float64], w: NDArray[np.float64], f: object) -> list[float]:
     """Refined roots of the scalar function *f* at sign changes of *fun* on grid *w*."""
-    out: list[float] = []
+    out: list[float] = [float(x) for x in w[fun == 0.0]]  # exact hits on the grid
     idx = np.flatnonzero(np.sign(fun[:-1]) * np.sign(fun[1:]) < 0)
     for i in idx:
         a, b = float(w[i]), float(w[i + 1])
         out.append(float(brentq(f, a, b, xtol=1e-12 * a, rtol=4 * np.finfo(float).eps)))  # type: ignore[arg-type]
-    return out
+    return sorted(out)
 
 
 def stability_margins(loop: ClosedLoop) -> Margins:

@@ -77,10 +77,11 @@ def peak_magnitude(
     sample on the slope of every local maximum (see :mod:`._grid`).
 
     >>> import numpy as np
-    >>> res = peak_magnitude(lambda w: 1 / (1j * w + 1) / (1 - w**2 + 0.2j * w),
-    ...                      np.logspace(-3, 3, 1201))
-    >>> round(res.omega, 6)   # |1/((s+1)(s^2+0.2s+1))| peaks below w = 1
-    0.979379
+    >>> res = peak_magnitude(lambda w: 1 / (1 - w**2 + 0.2j * w), np.logspace(-3, 3, 1201))
+    >>> # closed form for 1/(s^2 + 2 zeta s + 1), zeta = 0.1: w = sqrt(1 - 2 zeta^2) = 0.989949,
+    >>> # peak = 1 / (2 zeta sqrt(1 - zeta^2)) = 5.025189
+    >>> round(res.omega, 6), round(res.peak, 6)
+    (0.989949, 5.025189)
     """
     w = np.asarray(grid, dtype=np.float64)
     mag = np.abs(response(w))

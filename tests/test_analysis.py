@@ -1,0 +1,201 @@
+"""Theorem functions against closed forms, python-control and independent algorithms."""
+
+import control
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.signal
+from scipy.optimize import brentq
+
+from aodi.analysis import (
+    closed_loop_stability,
+    l1_norm,
+    relative_peak,
+    small_gain,
+    stability_margins,
+    tracking_error_bound,
+)
+from aodi.controller import AODIDesign
+from aodi.errors import AssumptionError, DelayError
+from aodi.loop import ClosedLoop
+from aodi.models import TransferFunction
+from aodi.statespace import StateSpace
+
+# -- Theorem 2 ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("T", "eps"), [(0.1, 0.1), (0.5, 0.02), (0.01, 1.0)])
+def test_small_gain_peak_closed_form(T, eps):
+    # Gp = 1/(s+1), G = Gp/(T s + 1): (1 - G/Gp) Q = T s / ((T s + 1)(eps s + 1)),
+    # whose magnitude peaks at w* = 1/sqrt(T eps) with value T / (T + eps) (calculus).
+    Gp = TransferFunction([1.0], [1.0, 1.0])
+    G = TransferFunction([1.0 / T], [1.0, 1.0 + 1.0 / T, 1.0 / T])
+    res = small_gain(AODIDesign.from_eps(Gp, eps), G)
+    assert res.peak == pytest.approx(T / (T + eps), rel=1e-9)
+    assert res.omega == pytest.approx(1 / np.sqrt(T * eps), rel=1e-4)
+    assert res.holds and res.applicable
+
+
+def test_small_gain_peak_with_exact_delay():
+    # G = Gp e^{-s tau}, Q = 1/(eps s + 1): |H| = 2|sin(w tau/2)| / sqrt(1 + eps^2 w^2).
+    # Stationary point: tau cot(w tau / 2) = 2 eps^2 w / (1 + eps^2 w^2), solved by brentq on
+    # the first lobe (0, 2 pi / tau), where the envelope is largest.
+    tau, eps = 0.5, 0.1
+    Gp = TransferFunction([3.0], [1.0, 2.0])
+    res = small_gain(AODIDesign.from_eps(Gp, eps), Gp.with_delay(tau))
+
+    def dlog(w):
+        return tau / np.tan(w * tau / 2) - 2 * eps**2 * w / (1 + eps**2 * w**2)
+
+    w_star = brentq(dlog, 1e-6, 2 * np.pi / tau - 1e-9, xtol=1e-14)
+    peak = 2 * abs(np.sin(w_star * tau / 2)) / np.sqrt(1 + eps**2 * w_star**2)
+    assert res.peak == pytest.approx(peak, rel=1e-9)
+    assert res.omega == pytest.approx(w_star, rel=1e-5)
+    assert res.peak > 1 and not res.holds
+
+
+def test_rohrs_small_gain_matches_paper_claim_and_dense_grid(rohrs_design, rohrs_G):
+    # Paper, Sec. IV.A: the peak of |(1 - G Gp^-1) Q| is below 1, around w = 10 rad/s.
+    res = small_gain(rohrs_design, rohrs_G)
+    assert res.holds and 5.0 < res.omega < 20.0
+    # Independent estimate: a dense linear grid of 2e6 points over [0, 200] rad/s.
+    w = np.linspace(0.0, 200.0, 2_000_001)
+    s = 1j * w
+    h = (1 - (458 / ((s + 1) * (s**2 + 30 * s + 229))) / (1.76 / (s + 0.8761))) / (0.1 * s + 1)
+    assert res.peak == pytest.approx(np.abs(h).max(), rel=1e-8)
+    assert res.peak >= np.abs(h).max()
+    rel = relative_peak(rohrs_design, rohrs_G)
+    assert rel.peak == pytest.approx(res.peak, rel=1e-10)  # (1 - G/Gp) Q = -Delta Q
+
+
+def test_small_gain_not_applicable_to_unstable_plant():
+    Gp = TransferFunction([1.0], [1.0, 1.0])
+    res = small_gain(AODIDesign.from_eps(Gp, 0.1), TransferFunction([1.0], [1.0, -0.1]))
+    assert not res.applicable and not res.proves_stability
+
+
+# -- margins ----------------------------------------------------------------------
+
+
+def test_margins_match_python_control_without_delay(rohrs_design, rohrs_G):
+    m = stability_margins(ClosedLoop(rohrs_design, rohrs_G))
+    c = rohrs_design.equivalent_controller
+    L = control.tf(c.num, c.den) * control.tf(rohrs_G.num, rohrs_G.den)
+    gm, pm, _sm, wpc, wgc, _wms = control.stability_margins(L)
+    assert m.gain_margin == pytest.approx(gm, rel=1e-8)
+    assert m.phase_margin == pytest.approx(pm, rel=1e-8)
+    assert m.phase_crossover == pytest.approx(wpc, rel=1e-8)
+    assert m.gain_crossover == pytest.approx(wgc, rel=1e-8)
+    assert m.delay_margin == pytest.approx(np.radians(pm) / wgc, rel=1e-8)
+
+
+@pytest.mark.parametrize("tau", [0.0, 0.1])
+def test_delay_margin_closed_form(tau):
+    # G = Gp e^{-s tau}, Q = 1/(eps s + 1): L = e^{-s tau} / (eps s), so w_c = 1/eps,
+    # PM = 90 deg - w_c tau, delay margin = pi/2 eps - tau (closed form).
+    eps = 0.1
+    Gp = TransferFunction([1.0], [1.0, 1.0])
+    m = stability_margins(ClosedLoop(AODIDesign.from_eps(Gp, eps), Gp.with_delay(tau)))
+    assert m.gain_crossover == pytest.approx(1 / eps, rel=1e-10)
+    assert m.phase_margin == pytest.approx(90 - np.degrees(tau / eps), rel=1e-9)
+    assert m.delay_margin == pytest.approx(np.pi / 2 * eps - tau, rel=1e-9)
+    if tau:
+        # phase crossover where w tau = pi/2: GM = eps w_p = eps pi / (2 tau)
+        assert m.phase_crossover == pytest.approx(np.pi / (2 * tau), rel=1e-9)
+        assert m.gain_margin == pytest.approx(eps * np.pi / (2 * tau), rel=1e-9)
+
+
+# -- Theorem 1 ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("tau", "eps"), [(0.1, 0.1), (0.1, 0.07), (0.1, 0.06), (0.3, 0.1)])
+def test_delay_stability_closed_form(tau, eps):
+    # L = e^{-s tau}/(eps s): the loop is stable iff tau/eps < pi/2 (classical result for an
+    # integrator with delay).
+    Gp = TransferFunction([2.0], [1.0, 4.0])
+    v = closed_loop_stability(ClosedLoop(AODIDesign.from_eps(Gp, eps), Gp.with_delay(tau)))
+    assert v.method == "argument-principle"
+    assert v.stable == (tau / eps < np.pi / 2)
+    if not v.stable:
+        assert v.unstable_poles == 2  # one complex pair crosses first
+
+
+@pytest.mark.parametrize("eps", [0.5, 0.1, 0.03, 0.01, 0.003])
+def test_argument_principle_agrees_with_eigenvalues(eps, rohrs_G):
+    # Two different algorithms on a rational loop: the count of right-half-plane poles.
+    Gp = TransferFunction([1.76], [1.0, 0.8761])
+    for G in (rohrs_G, TransferFunction.from_zpk([2.0], [-1.0, -3.0], -1.5)):
+        loop = ClosedLoop(AODIDesign.from_eps(Gp, eps), G)
+        from aodi.analysis import count_rhp_zeros
+
+        count, _ = count_rhp_zeros(loop)
+        eig = closed_loop_stability(loop)
+        assert eig.method == "eigenvalues"
+        assert count == eig.unstable_poles
+
+
+def test_rohrs_loop_turns_unstable_for_small_eps(rohrs_G):
+    # A faster filter inverts Gp over a band where G and Gp differ: instability must appear.
+    Gp = TransferFunction([1.76], [1.0, 0.8761])
+    verdicts = [
+        closed_loop_stability(ClosedLoop(AODIDesign.from_eps(Gp, e), rohrs_G)).stable
+        for e in (0.1, 0.01)
+    ]
+    assert verdicts == [True, False]
+
+
+@pytest.mark.parametrize("tau", [0.03, 0.06, 0.07, 0.12])
+def test_delayed_rohrs_verdict_agrees_with_high_order_pade(rohrs_design, rohrs_G, tau):
+    exact = closed_loop_stability(ClosedLoop(rohrs_design, rohrs_G.with_delay(tau)))
+    pade = closed_loop_stability(ClosedLoop(rohrs_design, rohrs_G.with_delay(tau).pade(10)))
+    assert exact.stable == pade.stable
+    assert exact.unstable_poles == pade.unstable_poles
+
+
+# -- Theorem 3 ----------------------------------------------------------------------
+
+
+def test_l1_of_perfect_model_is_two():
+    # G = Gp gives P = 1 - Q = 1 - 1/(eps s + 1): impulse response delta(t) - e^{-t/eps}/eps,
+    # so ||P||_L1 = 1 + 1 = 2 (closed form).
+    Gp = TransferFunction([1.0], [1.0, 2.0, 5.0])
+    bound = tracking_error_bound(ClosedLoop(AODIDesign.from_eps(Gp, 0.05, order=2), Gp))
+    # with N = 2: P = 1 - 1/(eps s+1)^2, h = delta - t e^{-t/eps}/eps^2 >= 0 part: L1 = 1 + 1
+    assert bound.P_L1 == pytest.approx(2.0, rel=1e-9)
+    assert bound.constant_error_vanishes
+    assert bound.bound(0.5) == pytest.approx(1.0, rel=1e-9)
+
+
+def test_l1_of_oscillating_impulse_response():
+    # H = (s+1)/((s+1)^2+1): h(t) = e^{-t} cos t. With F(t) = e^{-t}(sin t - cos t)/2 an
+    # antiderivative, ||H||_L1 = sum over the intervals between zeros (pi/2 + k pi) of |dF|.
+    sys = TransferFunction([1.0, 1.0], [1.0, 2.0, 2.0]).to_ss()
+
+    def F(t):
+        return np.exp(-t) * (np.sin(t) - np.cos(t)) / 2
+
+    edges = np.concatenate([[0.0], np.pi / 2 + np.pi * np.arange(60)])
+    expected = np.sum(np.abs(np.diff(F(edges))))
+    res = l1_norm(sys)
+    assert res.value == pytest.approx(expected, rel=1e-10)
+    assert res.tail_bound <= 1e-9 * res.value
+
+
+def test_rohrs_l1_agrees_with_quadrature_of_impulse_response(rohrs_design, rohrs_G):
+    # Independent: scipy.signal.impulse on a fine grid, |h| integrated by quad on a spline.
+    bound = tracking_error_bound(ClosedLoop(rohrs_design, rohrs_G))
+    p = ClosedLoop(rohrs_design, rohrs_G).state_space.select([0], [0])
+    t = np.linspace(0.0, 60.0, 600_001)
+    _, h = scipy.signal.impulse((p.A, p.B, p.C, np.zeros((1, 1))), T=t)
+    reg = scipy.integrate.trapezoid(np.abs(h), t)
+    assert bound.P_L1 == pytest.approx(abs(p.D[0, 0]) + reg, rel=1e-6)
+
+
+def test_l1_rejects_unstable_and_delayed(rohrs_design, rohrs_G):
+    with pytest.raises(AssumptionError, match="not stable"):
+        l1_norm(StateSpace([[0.5]], [[1.0]], [[1.0]], [[0.0]]))
+    with pytest.raises(DelayError):
+        tracking_error_bound(ClosedLoop(rohrs_design, rohrs_G.with_delay(0.01)))
+    Gp = TransferFunction([1.76], [1.0, 0.8761])
+    with pytest.raises(AssumptionError, match="unstable"):
+        tracking_error_bound(ClosedLoop(AODIDesign.from_eps(Gp, 0.01), rohrs_G))
