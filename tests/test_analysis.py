@@ -10,13 +10,14 @@ from scipy.optimize import brentq
 from aodi.analysis import (
     closed_loop_stability,
     l1_norm,
+    l1_norm_delayed,
     relative_peak,
     small_gain,
     stability_margins,
     tracking_error_bound,
 )
 from aodi.controller import AODIDesign
-from aodi.errors import AssumptionError, DelayError
+from aodi.errors import AssumptionError
 from aodi.loop import ClosedLoop
 from aodi.models import TransferFunction
 from aodi.statespace import StateSpace
@@ -191,11 +192,31 @@ def test_rohrs_l1_agrees_with_quadrature_of_impulse_response(rohrs_design, rohrs
     assert bound.P_L1 == pytest.approx(abs(p.D[0, 0]) + reg, rel=1e-6)
 
 
-def test_l1_rejects_unstable_and_delayed(rohrs_design, rohrs_G):
+def test_l1_rejects_unstable(rohrs_G):
     with pytest.raises(AssumptionError, match="not stable"):
         l1_norm(StateSpace([[0.5]], [[1.0]], [[1.0]], [[0.0]]))
-    with pytest.raises(DelayError):
-        tracking_error_bound(ClosedLoop(rohrs_design, rohrs_G.with_delay(0.01)))
     Gp = TransferFunction([1.76], [1.0, 0.8761])
     with pytest.raises(AssumptionError, match="unstable"):
         tracking_error_bound(ClosedLoop(AODIDesign.from_eps(Gp, 0.01), rohrs_G))
+    with pytest.raises(AssumptionError, match="diverges"):
+        l1_norm_delayed(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), rohrs_G.with_delay(0.1)))
+
+
+def test_step_variation_l1_agrees_with_expm_l1(rohrs_design, rohrs_G):
+    # Two algorithms for the same number: total variation of the simulated step response
+    # (used for delayed loops) against exact expm stepping (delay-free loops).
+    loop = ClosedLoop(rohrs_design, rohrs_G)
+    exact = tracking_error_bound(loop).P_L1
+    tv = l1_norm_delayed(loop)
+    assert abs(tv.value - exact) <= tv.tail_bound
+    assert tv.tail_bound < 1e-4 * exact
+
+
+def test_delayed_l1_converges_to_delay_free_value(rohrs_design, rohrs_G):
+    # ||P||_L1 is continuous in the delay: a 1 ms delay changes it by little, and by more
+    # for 10 ms (the loop loses phase margin).
+    base = tracking_error_bound(ClosedLoop(rohrs_design, rohrs_G)).P_L1
+    small = tracking_error_bound(ClosedLoop(rohrs_design, rohrs_G.with_delay(1e-3))).P_L1
+    larger = tracking_error_bound(ClosedLoop(rohrs_design, rohrs_G.with_delay(1e-2))).P_L1
+    assert base < small < larger
+    assert small - base < 0.05 * base

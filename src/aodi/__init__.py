@@ -1,1 +1,63 @@
-"""aodi: additive-output-decomposition dynamic-inversion tracking control."""
+"""aodi: additive-output-decomposition dynamic-inversion (AOD-DI) tracking control.
+
+Implements Q. Quan and K.-Y. Cai, "Additive-Output-Decomposition-Based Dynamic
+Inversion Tracking Control for a Class of Uncertain Linear Time-Invariant
+Systems", IEEE CDC 2012.
+
+>>> import aodi
+>>> G = aodi.TransferFunction.from_zpk([], [-1, -15 + 2j, -15 - 2j], 458.0)
+>>> design = aodi.AODIDesign.from_eps(aodi.TransferFunction([1.76], [1, 0.8761]), 0.1)
+>>> loop = aodi.ClosedLoop(design, G)
+>>> aodi.closed_loop_stability(loop).stable
+True
+>>> bool(aodi.small_gain(design, G).holds)
+True
+"""
+
+from .analysis import (
+    closed_loop_stability,
+    relative_peak,
+    small_gain,
+    stability_margins,
+    tracking_error_bound,
+)
+from .controller import AODIDesign, lowpass, minimum_filter_order
+from .errors import (
+    AodiError,
+    AssumptionError,
+    ConfigError,
+    DelayError,
+    ModelError,
+    NumericalError,
+    SignalError,
+)
+from .loop import ClosedLoop
+from .models import TransferFunction
+from .simulation import SimulationResult, simulate
+from .statespace import StateSpace
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AODIDesign",
+    "AodiError",
+    "AssumptionError",
+    "ClosedLoop",
+    "ConfigError",
+    "DelayError",
+    "ModelError",
+    "NumericalError",
+    "SignalError",
+    "SimulationResult",
+    "StateSpace",
+    "TransferFunction",
+    "__version__",
+    "closed_loop_stability",
+    "lowpass",
+    "minimum_filter_order",
+    "relative_peak",
+    "simulate",
+    "small_gain",
+    "stability_margins",
+    "tracking_error_bound",
+]

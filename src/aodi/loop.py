@@ -146,7 +146,7 @@ class ClosedLoop:
             N=[[1, 0, 0], [0, 1, 0], [0, 0, 1]],
             outputs=[[0, 0, -1], [1, 0, 0], [0, 0, 1], [0, 1, 0]],
             feedthrough=[[1, -1, 0], [0, 0, 0], [0, 1, 0], [0, 0, 0]],
-        )
+        ).balanced()
 
     @cached_property
     def state_space(self) -> StateSpace:
@@ -166,7 +166,7 @@ class ClosedLoop:
             self.open_state_space,
             M=[[0, 0, 0, 0], [0, 0, 0, 0], [0, 1, 0, 0]],
             N=[[1, 0], [0, 1], [0, 0]],
-        )
+        ).balanced()
 
     def poles(self) -> NDArray[np.complex128]:
         """Closed-loop poles (eigenvalues of the state-space form); delay-free loops only."""

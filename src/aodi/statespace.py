@@ -126,15 +126,25 @@ class StateSpace:
     def balanced(self) -> StateSpace:
         """A diagonally rescaled copy with better-conditioned matrices.
 
-        Uses :func:`scipy.linalg.matrix_balance` (no permutation) on ``A``; the
-        transfer function is unchanged.
+        The state scaling comes from :func:`scipy.linalg.matrix_balance` (no
+        permutation) applied to ``[[A, B], [C, 0]]``, so that rows of ``[A B]``
+        and columns of ``[A; C]`` end up of comparable size (the idea of
+        MATLAB's ``ssbal``). Only the states are rescaled; the transfer
+        function is unchanged.
         """
-        if self.n_states == 0:
+        n, m, p = self.n_states, self.n_inputs, self.n_outputs
+        if n == 0:
             return self
-        _, (scale, _perm) = scipy.linalg.matrix_balance(self.A, permute=False, separate=True)
-        a = self.A * (1.0 / scale)[:, None] * scale[None, :]
-        b = self.B / scale[:, None]
-        c = self.C * scale[None, :]
+        q = max(m, p)
+        aug = np.zeros((n + q, n + q))
+        aug[:n, :n] = self.A
+        aug[:n, n : n + m] = self.B
+        aug[n : n + p, :n] = self.C
+        _, (scale, _perm) = scipy.linalg.matrix_balance(aug, permute=False, separate=True)
+        t = scale[:n]
+        a = self.A * (1.0 / t)[:, None] * t[None, :]
+        b = self.B / t[:, None]
+        c = self.C * t[None, :]
         return StateSpace(a, b, c, self.D, delay=self.delay)
 
     def select(self, outputs: Sequence[int], inputs: Sequence[int]) -> StateSpace:
@@ -198,8 +208,13 @@ def close_loop(
         if feedthrough is None
         else np.asarray(feedthrough, dtype=np.float64)
     )
-    loop = np.eye(m) - m_mat @ sys.D
-    if np.linalg.cond(loop) > 1e12:
+    md = m_mat @ sys.D
+    loop = np.eye(m) - md
+    # Ill-posed when M D has an eigenvalue at 1 (I - M D singular). Eigenvalues, not a
+    # condition number: a triangular loop with a large feed-through (an inverted model
+    # in series with a strictly proper one) is nilpotent and perfectly well posed.
+    lam = np.linalg.eigvals(md) if m else np.zeros(0)
+    if np.any(np.abs(1.0 - lam) <= 1e-10 * np.maximum(1.0, np.abs(lam))):
         raise ModelError(
             "the interconnection is ill-posed: I - M D is singular (an algebraic loop "
             "through direct feed-through); make one block strictly proper"

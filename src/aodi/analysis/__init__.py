@@ -9,6 +9,7 @@
 from .l1 import L1Result as L1Result
 from .l1 import TrackingBound as TrackingBound
 from .l1 import l1_norm as l1_norm
+from .l1 import l1_norm_delayed as l1_norm_delayed
 from .l1 import tracking_error_bound as tracking_error_bound
 from .margins import Margins as Margins
 from .margins import stability_margins as stability_margins
@@ -31,6 +32,7 @@ __all__ = [
     "closed_loop_stability",
     "count_rhp_zeros",
     "l1_norm",
+    "l1_norm_delayed",
     "peak_magnitude",
     "relative_peak",
     "small_gain",

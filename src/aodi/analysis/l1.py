@@ -31,9 +31,11 @@ from scipy.optimize import brentq
 
 from ..errors import AssumptionError, DelayError, NumericalError
 from ..loop import ClosedLoop
+from ..signals import time_grid
+from ..simulation import simulate
 from ..statespace import StateSpace
 
-__all__ = ["L1Result", "TrackingBound", "l1_norm", "tracking_error_bound"]
+__all__ = ["L1Result", "TrackingBound", "l1_norm", "l1_norm_delayed", "tracking_error_bound"]
 
 #: Number of steps propagated per vectorised block.
 BLOCK = 512
@@ -68,6 +70,7 @@ def l1_norm(sys: StateSpace, *, rtol: float = 1e-9) -> L1Result:
         raise ValueError("l1_norm takes a SISO system; select one channel first")
     if sys.delay:
         raise DelayError("l1_norm takes a delay-free system")
+    sys = sys.balanced()
     d = abs(float(sys.D[0, 0]))
     n = sys.n_states
     if n == 0:
@@ -151,22 +154,66 @@ class TrackingBound:
         return self.P_dc <= 1e-9
 
 
+def l1_norm_delayed(loop: ClosedLoop, *, rtol: float = 1e-6) -> L1Result:
+    """``||P||_L1`` of a loop with a delayed plant, from the step response of ``P``.
+
+    The L1 norm of a system is the total variation of its step response
+    (the jump at ``t = 0`` is the weight of the impulse). The step response
+    is simulated with the exact delay (:func:`aodi.simulation.simulate`) at a
+    step ``dt`` that divides the delay and resolves the fastest dynamics,
+    and again at ``dt / 2``; the horizon doubles until the last quarter adds
+    less than ``rtol`` of the total. The value at ``dt / 2`` is returned and
+    ``tail_bound`` holds the estimated error: the difference between the two
+    step sizes plus the last quarter's contribution.
+
+    The loop must be stable (check with :func:`closed_loop_stability` first);
+    a response that diverges raises AssumptionError.
+    """
+    models = [loop.design.Gp, loop.design.Q, loop.G]
+    fastest = max(float(np.max(np.abs(m.poles()))) if m.order else 0.0 for m in models)
+    dt0 = min(1e-3, 0.02 / max(fastest, 1e-12))
+    dt = loop.delay / int(np.ceil(loop.delay / dt0)) if loop.delay else dt0
+    horizon = max(20.0, 200.0 * loop.delay)
+    while True:
+        values = []
+        for h in (dt, dt / 2):
+            res = simulate(loop, time_grid(horizon, h), 1.0)
+            if res.diverged:
+                raise AssumptionError(
+                    "the closed loop's step response diverges: the loop is unstable and "
+                    "||P||_L1 is infinite"
+                )
+            variation = np.abs(np.diff(np.concatenate([[0.0], res.e])))
+            total = float(np.sum(variation))
+            last = float(np.sum(variation[int(0.75 * variation.size) :]))
+            values.append((total, last))
+        (coarse, _), (fine, last) = values
+        if last <= rtol * fine or horizon * 2 / (dt / 2) > MAX_STEPS:
+            if last > rtol * fine:
+                raise NumericalError(
+                    f"L1 norm of the delayed loop did not settle within {horizon:g} s; "
+                    "the loop may be nearly unstable"
+                )
+            return L1Result(fine, abs(fine - coarse) + last, horizon, dt / 2)
+        horizon *= 2
+
+
 def tracking_error_bound(loop: ClosedLoop, *, rtol: float = 1e-9) -> TrackingBound:
     """``||P||_L1`` (Definition 1, feed-through included) and ``P(0)`` for a stable loop.
 
-    Raises AssumptionError if the loop is unstable (Theorem 3 presupposes
-    Theorem 1 or 2) and DelayError for a delayed plant.
+    A delay-free loop uses :func:`l1_norm` (relative accuracy *rtol*); a
+    delayed one :func:`l1_norm_delayed`, whose error estimate is returned as
+    ``tail_bound``. Raises AssumptionError if the loop is unstable (Theorem 3
+    presupposes Theorem 1 or 2).
     """
+    p_dc = float(abs(loop.sensitivity(np.array([0.0]))[0]))
     if loop.delay:
-        raise DelayError(
-            "tracking_error_bound needs a delay-free plant; for a delayed plant use "
-            "ClosedLoop(design, G.pade(order)) as an explicit rational approximation"
-        )
+        res = l1_norm_delayed(loop, rtol=max(rtol, 1e-6))
+        return TrackingBound(res.value, res.tail_bound, p_dc)
     p = loop.state_space.select([0], [0])
     if not p.is_stable:
         raise AssumptionError(
             "the closed loop is unstable, so ||P||_L1 is infinite and Theorem 3 gives no bound"
         )
     res = l1_norm(p, rtol=rtol)
-    p_dc = float(abs(loop.sensitivity(np.array([0.0]))[0]))
     return TrackingBound(res.value, res.tail_bound, p_dc)

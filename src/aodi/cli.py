@@ -1,0 +1,173 @@
+"""The ``aodi`` command line.
+
+``aodi reproduce NAME|all --out DIR`` reproduces the paper's examples;
+``aodi analyze CONFIG.toml`` checks a user's own plant. Bad input (a
+malformed file, a violated assumption, a bad option) gives one line on
+stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from tqdm import tqdm
+
+from . import __version__
+from .config import __doc__ as CONFIG_DOC
+from .config import load_config
+from .errors import AodiError
+from .examples import example_names, reproduce
+from .reporting import to_jsonable, write_json
+from .summary import LoopSummary, summarize, summary_json
+
+__all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="aodi",
+        description="Additive-output-decomposition dynamic-inversion (AOD-DI) tracking "
+        "control (Quan & Cai, CDC 2012): reproduce the paper's examples, or analyse your "
+        "own plant.",
+    )
+    parser.add_argument("--version", action="version", version=f"aodi {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    rep = sub.add_parser(
+        "reproduce",
+        help="reproduce the paper's examples into a folder of figures and reports",
+        description="Reproduce an example of the paper: figures (PNG), metrics.json and "
+        "report.md in OUT/NAME/ (with 'all', one subfolder per example).",
+    )
+    rep.add_argument("name", choices=[*example_names(), "all"], help="example to reproduce")
+    rep.add_argument("--out", type=Path, required=True, help="output folder")
+    rep.add_argument(
+        "--dt", type=float, default=None, help="simulation step in seconds (default 1e-3)"
+    )
+
+    ana = sub.add_parser(
+        "analyze",
+        help="check a plant, primary model and filter given in a TOML file",
+        description="Run the paper's Theorems 1-3 and the standard responses on the loop "
+        "described in CONFIG, print the verdicts and write them as JSON.",
+        epilog=CONFIG_DOC,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ana.add_argument("config", type=Path, help="TOML analysis file")
+    ana.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help="JSON file to write (default: CONFIG with the suffix .analysis.json)",
+    )
+    ana.add_argument(
+        "--json", action="store_true", help="print the JSON on stdout instead of the verdicts"
+    )
+    return parser
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    names = example_names() if args.name == "all" else [args.name]
+    kwargs: dict[str, Any] = {}
+    if args.dt is not None:
+        if not args.dt > 0:
+            raise AodiError(f"--dt must be > 0, got {args.dt}")
+        kwargs["dt"] = args.dt
+    multi = len(names) > 1
+    for name in tqdm(names, desc="examples", unit="example", disable=not multi, file=sys.stderr):
+        out = args.out / name if multi else args.out
+        data = reproduce(name, out, **kwargs)
+        counts: dict[str, int] = {}
+        for claim in data["claims"]:
+            counts[claim.verdict] = counts.get(claim.verdict, 0) + 1
+        summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
+        print(f"{name}: wrote {out}/ (report.md, metrics.json, figures); claims: {summary}")
+    return 0
+
+
+def _verdict_lines(s: LoopSummary) -> list[str]:
+    sg, st, m, b = s.small_gain, s.stability, s.margins, s.bound
+    t2 = "holds (< 1)" if sg.holds else "fails (>= 1)"
+    if not sg.applicable:
+        t2 += "; not applicable: G is unstable"
+    lines = [
+        f"Theorem 2 (small gain): sup |(1 - G/Gp) Q| = {sg.peak:.6g} at {sg.omega:.4g} rad/s: {t2}",
+        f"Theorem 1 (exact, {st.method}): {'STABLE' if st.stable else 'UNSTABLE'}: {st.reason}",
+        f"  margins: gain {m.gain_margin:.4g} ({m.gain_margin_db:.3g} dB) at "
+        f"{m.phase_crossover:.4g} rad/s, phase {m.phase_margin:.4g} deg at "
+        f"{m.gain_crossover:.4g} rad/s, delay margin {m.delay_margin:.4g} s",
+    ]
+    if b is None:
+        lines.append("Theorem 3: no bound (the loop is unstable, ||P||_L1 is infinite)")
+    else:
+        zero = "e -> 0" if b.constant_error_vanishes else f"e -> {b.P_dc:.3g} (r - d)"
+        lines.append(
+            f"Theorem 3: ||P||_L1 = {b.P_L1:.6g}, so ||e||_inf <= {b.P_L1:.4g} ||r - d||_inf; "
+            f"constant r - d: {zero}"
+        )
+    for name, sim in (("step", s.step), ("sine", s.sine)):
+        if sim.diverged:
+            lines.append(f"{name} response: DIVERGED at t = {sim.t[-1]:.3g} s")
+        else:
+            lines.append(
+                f"{name} response: max |e| = {sim.max_abs_error():.4g}, final |e| = "
+                f"{sim.final_abs_error():.3g}"
+            )
+    return lines
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    cfg = load_config(args.config)
+    sim = cfg.simulation
+    s = summarize(
+        cfg.design(),
+        cfg.plant_model(),
+        t_final=sim.t_final,
+        dt=sim.dt,
+        reference_start=sim.reference_start,
+    )
+    data = {"config": str(args.config), **summary_json(s)}
+    output = args.output or args.config.with_suffix(".analysis.json")
+    write_json(output, data)
+    if args.json:
+        print(json.dumps(to_jsonable(data), indent=2, allow_nan=False))
+    else:
+        print("\n".join(_verdict_lines(s)))
+        print(f"wrote {output}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``aodi`` console script; returns the exit code."""
+    parser = _build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "reproduce":
+            return _cmd_reproduce(args)
+        return _cmd_analyze(args)
+    except AodiError as exc:
+        print("aodi: error: " + " ".join(str(exc).split()), file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(
+            f"aodi: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "),
+            file=sys.stderr,
+        )
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

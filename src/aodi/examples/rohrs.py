@@ -1,0 +1,312 @@
+"""Example A of the paper: Rohrs' plant (``../shared/paper/NOTES.md``).
+
+* true plant ``G(s) = 2/(s+1) * 229/(s^2 + 30 s + 229)`` (unknown to the designer),
+* primary model ``Gp = Go = 1.76/(s + 0.8761)``,
+* filter ``Q = 1/(0.1 s + 1)``,
+* references ``r = yd/(s+1)`` with ``yd`` a unit step or ``sin t``, both from ``t = 1`` s.
+
+:func:`compute` returns every number; :func:`reproduce` also writes
+``fig2.png``, ``fig3.png``, ``metrics.json`` and ``report.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..analysis import TrackingBound
+from ..controller import AODIDesign
+from ..errors import NumericalError
+from ..models import TransferFunction
+from ..plotting import plot_magnitudes, plot_tracking
+from ..reporting import Claim, Verdict, markdown_table, write_json
+from ..signals import DEFAULT_DT
+from ..summary import STEADY_WINDOW, LoopSummary, summarize, summary_json
+
+__all__ = ["RohrsResults", "compute", "plant", "primary_model", "reproduce"]
+
+T_FINAL = 20.0
+EPS = 0.1
+REFERENCE_START = 1.0
+
+
+def plant() -> TransferFunction:
+    """``G(s) = 2/(s+1) * 229/(s^2+30s+229)``: poles ``-1`` and ``-15 +- 2j``, ``G(0) = 2``."""
+    return TransferFunction.from_zpk([], [-1.0, -15.0 + 2.0j, -15.0 - 2.0j], 458.0)
+
+
+def primary_model() -> TransferFunction:
+    """The paper's ``Go(s) = 1.76 / (s + 0.8761)``."""
+    return TransferFunction([1.76], [1.0, 0.8761])
+
+
+@dataclass(frozen=True)
+class RohrsResults:
+    """Everything computed for Example A: the loop summary and the Fig. 2 curves."""
+
+    summary: LoopSummary
+    omega: np.ndarray
+    one_minus_ratio: np.ndarray
+    q_mag: np.ndarray
+    h_mag: np.ndarray
+
+    @property
+    def design(self) -> AODIDesign:
+        return self.summary.design
+
+    @property
+    def G(self) -> TransferFunction:
+        return self.summary.G
+
+
+def compute(*, dt: float = DEFAULT_DT, t_final: float = T_FINAL) -> RohrsResults:
+    """Run every analysis and simulation of Example A."""
+    G = plant()
+    design = AODIDesign.from_eps(primary_model(), EPS)
+    summary = summarize(design, G, t_final=t_final, dt=dt, reference_start=REFERENCE_START)
+    omega = np.logspace(-2, 3, 1001)
+    ratio = G.freqresp(omega) / design.Gp.freqresp(omega)
+    q = design.Q.freqresp(omega)
+    return RohrsResults(summary, omega, np.abs(1 - ratio), np.abs(q), np.abs((1 - ratio) * q))
+
+
+def _bound(sm: LoopSummary) -> TrackingBound:
+    """Theorem 3's numbers; Example A's loop is stable (checked by eigenvalues)."""
+    if sm.bound is None:
+        raise NumericalError(
+            "Rohrs' loop came out unstable, so Theorem 3 has no bound; this contradicts "
+            f"the paper and the tests ({sm.stability.reason})"
+        )
+    return sm.bound
+
+
+def _claims(res: RohrsResults) -> list[Claim]:
+    sm = res.summary
+    G, gp = res.G, res.design.Gp
+    low = float(res.one_minus_ratio[0])
+    high = float(res.one_minus_ratio[-1])
+    dc_mismatch = abs(1 - G.dcgain() / gp.dcgain())
+    sg = sm.small_gain
+    claims = [
+        Claim(
+            "A1",
+            "1 - G Gp^-1 is a high-pass filter close to zero in the low-frequency band, "
+            "i.e. Gp approximates G well there (Fig. 2).",
+            "confirmed" if dc_mismatch < 0.05 and high > 0.5 else "contradicted",
+            f"|1 - G/Gp| = {dc_mismatch:.4g} at w = 0 and {low:.4g} at w = 0.01 rad/s, "
+            f"rising to {high:.4g} at 1000 rad/s (criterion: < 0.05 at DC, > 0.5 at high "
+            "frequency).",
+        ),
+        Claim(
+            "A2",
+            "|(1 - G Gp^-1) Q (jw)| reaches its maximum, below 1, around w = 10 rad/s.",
+            "confirmed" if sg.holds and 5.0 <= sg.omega <= 20.0 else "contradicted",
+            f"peak {sg.peak:.6f} at w = {sg.omega:.4f} rad/s (Brent-refined, relative "
+            f"accuracy {sg.rtol:g}; 'around 10' read as within a factor 2).",
+        ),
+        Claim(
+            "A3",
+            "Gp is minimum phase and Q, G are stable, so the closed loop is stable by Theorem 2.",
+            "confirmed"
+            if gp.is_minimum_phase and G.is_stable and sg.proves_stability and sm.stability.stable
+            else "contradicted",
+            f"Gp zeros: none; Gp pole {gp.poles()[0].real:.4f}; G poles "
+            f"{', '.join(f'{p:.4g}' for p in G.poles())}; small-gain peak {sg.peak:.4f} < 1. "
+            f"Exact check (eigenvalues): {sm.stability.reason}.",
+        ),
+        Claim(
+            "A4",
+            "The specified tracking performance is achieved approximately (Fig. 3).",
+            _approx_tracking_verdict(res),
+            _approx_tracking_evidence(res),
+        ),
+        Claim(
+            "A5",
+            "The tracking error of the step signal approaches zero.",
+            "confirmed"
+            if sm.step.final_abs_error() < 1e-6 and _bound(sm).constant_error_vanishes
+            else "contradicted",
+            f"|e(20 s)| = {sm.step.final_abs_error():.3g}; P(0) = {_bound(sm).P_dc:.3g} "
+            "(Theorem 3: constant r - d and Q(0) = 1 give e -> 0).",
+        ),
+        Claim(
+            "A6",
+            "These results are consistent with Theorem 3: ||e||_inf <= ||P||_L1 ||r - d||_inf.",
+            "confirmed" if sm.bound_holds() else "contradicted",
+            f"||P||_L1 = {_bound(sm).P_L1:.6f}; step: max|e| = {sm.step.max_abs_error():.4f} "
+            f"<= {_bound(sm).bound(np.max(np.abs(sm.step.r))):.4f}; sine: max|e| = "
+            f"{sm.sine.max_abs_error():.4f} <= {_bound(sm).bound(np.max(np.abs(sm.sine.r))):.4f}."
+            " The bound holds but is loose (a worst case over all bounded signals).",
+        ),
+        Claim(
+            "A7",
+            "Go = 1.76/(s + 0.8761) is obtained from the input and output data of the plant.",
+            "not-checkable",
+            "The paper gives neither the data nor the identification method. Go(0) = "
+            f"{gp.dcgain():.4f} against G(0) = {G.dcgain():.4f}; the pole 0.8761 is near G's "
+            "dominant pole 1. Identification from data is planned separately.",
+        ),
+    ]
+    return claims
+
+
+def _approx_first_order(res: RohrsResults) -> float:
+    """Amplitude of e predicted by (19), e ~ (1 - Q) r, for r = sin(t)/(s+1) at w = 1."""
+    q1 = res.design.Q.freqresp(np.array([1.0]))[0]
+    return float(abs(1 - q1) / np.sqrt(2.0))
+
+
+def _approx_tracking_verdict(res: RohrsResults) -> Verdict:
+    sm = res.summary
+    amp = sm.sine.amplitude(last=STEADY_WINDOW)
+    r_amp = sm.sine.amplitude("r", last=STEADY_WINDOW)
+    ok = amp < 0.1 * r_amp and abs(amp / _approx_first_order(res) - 1) < 0.2
+    return "confirmed" if ok and not sm.step.diverged else "contradicted"
+
+
+def _approx_tracking_evidence(res: RohrsResults) -> str:
+    sm = res.summary
+    amp = sm.sine.amplitude(last=STEADY_WINDOW)
+    r_amp = sm.sine.amplitude("r", last=STEADY_WINDOW)
+    return (
+        f"sine: steady-state error amplitude {amp:.4f} against reference amplitude "
+        f"{r_amp:.4f} ({100 * amp / r_amp:.1f} %), and (19) predicts "
+        f"|1 - Q(j1)|/sqrt(2) = {_approx_first_order(res):.4f}; step: max|e| = "
+        f"{sm.step.max_abs_error():.4f}. The paper states no tolerance; the criterion used "
+        "is an error below 10 % of the reference and within 20 % of (19)."
+    )
+
+
+def metrics(res: RohrsResults) -> dict[str, Any]:
+    """The ``metrics.json`` content."""
+    return {
+        "example": "rohrs",
+        "models": {
+            "G": {"num": res.G.num, "den": res.G.den, "delay": res.G.delay},
+            "Gp": {"num": res.design.Gp.num, "den": res.design.Gp.den},
+            "Q": {"num": res.design.Q.num, "den": res.design.Q.den, "eps": EPS, "N": 1},
+        },
+        **summary_json(res.summary),
+        "claims": _claims(res),
+    }
+
+
+def _report(res: RohrsResults, data: dict[str, Any]) -> str:
+    sm = res.summary
+    sg, st, m, b = sm.small_gain, sm.stability, sm.margins, _bound(sm)
+    pole_list = sorted([] if st.poles is None else st.poles, key=lambda p: p.real)
+    poles = ", ".join(f"{p.real:.4f}{p.imag:+.4f}j" for p in pole_list)
+    claims = markdown_table(
+        ["id", "claim (paper, Sec. IV.A)", "verdict", "evidence"],
+        [(c.id, c.statement, f"**{c.verdict}**", c.evidence) for c in data["claims"]],
+    )
+    return f"""# Rohrs' example (Quan & Cai 2012, Sec. IV.A), reproduced by aodi
+
+## Models
+- True plant (unknown to the designer): G(s) = 2/(s+1) * 229/(s^2+30s+229)
+  = 458/(s^3 + 31 s^2 + 259 s + 229).
+- Primary model: Gp = Go = 1.76/(s + 0.8761).
+- Filter: Q(s) = 1/(0.1 s + 1) (N = 1, the relative degree of Gp).
+- References: r = yd/(s+1), yd a unit step or sin(t), both from t = 1 s; d = 0.
+
+## How the numbers were computed
+- **Theorem 2** (small gain): sup_w |(1 - G Gp^-1) Q (jw)| on a logarithmic grid of
+  200 points per decade plus every pole and zero frequency, each local maximum refined by
+  Brent's method; relative accuracy {sg.rtol:g} or better.
+- **Theorem 1** (exact verdict): eigenvalues of the closed-loop state matrix of the
+  observer-form realisation (the loop is rational). The pole of Gp at -0.8761 is a fixed
+  mode of that realisation.
+- **Margins** of the equivalent loop L = C G, C = Q/((1 - Q) Gp): crossings bracketed on
+  the grid and refined by Brent's root finder.
+- **Theorem 3**: ||P||_L1 = |D| + int |C e^(At) B| dt by exact matrix-exponential
+  stepping with sign changes located by root finding; tail bound {b.tail_bound:.2g}.
+- **Responses**: exact first-order-hold discretisation of the closed loop (matrix
+  exponential), step {sm.step.dt:g} s, 0 to {sm.step.t[-1]:g} s. The references are
+  sampled from their closed forms.
+
+## Results
+{
+        markdown_table(
+            ["quantity", "value"],
+            [
+                ("small-gain peak (Theorem 2)", f"{sg.peak:.6f} at w = {sg.omega:.4f} rad/s"),
+                ("closed loop stable (Theorem 1, exact)", st.stable),
+                ("closed-loop poles", poles),
+                (
+                    "gain margin",
+                    f"{m.gain_margin:.4f} ({m.gain_margin_db:.2f} dB) at "
+                    f"{m.phase_crossover:.4f} rad/s",
+                ),
+                ("phase margin", f"{m.phase_margin:.2f} deg at {m.gain_crossover:.4f} rad/s"),
+                ("delay margin", f"{m.delay_margin:.4f} s"),
+                ("||P||_L1 (Theorem 3)", f"{b.P_L1:.6f}"),
+                (
+                    "step: max abs error / final abs error",
+                    f"{sm.step.max_abs_error():.4f} / {sm.step.final_abs_error():.2e}",
+                ),
+                (
+                    "sine: max abs error / steady-state amplitude",
+                    f"{sm.sine.max_abs_error():.4f} / {sm.sine.amplitude(last=STEADY_WINDOW):.4f}",
+                ),
+            ],
+        )
+    }
+
+## The paper's claims
+{claims}
+
+## Noticed
+- The loop is stable but lightly damped: the dominant closed-loop pair has damping
+  ratio {_damping(st.poles):.3f}, and the phase margin is {m.phase_margin:.1f} deg. An
+  extra input delay of only {1000 * m.delay_margin:.0f} ms would destabilise it; the paper
+  does not discuss the delay robustness of this example.
+- ||P||_L1 = {b.P_L1:.3f} makes Theorem 3's bound conservative by a factor of about
+  {b.bound(1.0) / max(sm.step.max_abs_error(), 1e-300):.0f} for the step.
+
+## Figures
+- `fig2.png`: |1 - G Gp^-1|, |Q| and |(1 - G Gp^-1) Q| (the paper's Fig. 2).
+- `fig3.png`: step and sine tracking, r and y above, e below (the paper's Fig. 3).
+
+![fig2](fig2.png)
+
+![fig3](fig3.png)
+"""
+
+
+def _damping(poles: Any) -> float:
+    p = np.asarray(poles)
+    osc = p[np.abs(p.imag) > 1e-9]
+    if osc.size == 0:
+        return 1.0
+    dom = osc[np.argmax(osc.real)]
+    return float(-dom.real / abs(dom))
+
+
+def reproduce(out: Path, *, dt: float = DEFAULT_DT) -> dict[str, Any]:
+    """Compute Example A and write its figures, metrics and report into *out*."""
+    out.mkdir(parents=True, exist_ok=True)
+    res = compute(dt=dt)
+    sm = res.summary
+    data = metrics(res)
+    fig2 = plot_magnitudes(
+        res.omega,
+        {
+            "$|1 - G G_p^{-1}|$": res.one_minus_ratio,
+            "$|Q|$": res.q_mag,
+            "$|(1 - G G_p^{-1}) Q|$": res.h_mag,
+        },
+        title="Rohrs' example: Fig. 2",
+        marker=(sm.small_gain.omega, sm.small_gain.peak),
+    )
+    fig2.savefig(out / "fig2.png", dpi=120)
+    fig3 = plot_tracking(
+        [("step: yd = 1(t - 1)", sm.step), ("sine: yd = sin(t), t >= 1", sm.sine)],
+        title="Rohrs' example: Fig. 3 (r = yd/(s+1))",
+    )
+    fig3.savefig(out / "fig3.png", dpi=120)
+    write_json(out / "metrics.json", data)
+    (out / "report.md").write_text(_report(res, data))
+    return data

@@ -1,0 +1,60 @@
+"""Reference signals of the paper, in closed form.
+
+The paper filters its desired signals: ``r = yd / (s + 1)``. Both references
+below are the exact solutions of that filter (zero initial state), so that a
+simulation samples the true ``r`` rather than a numerically filtered one.
+
+>>> r = filtered_step(start=1.0)
+>>> float(r(1.0)), round(float(r(2.0)), 12)   # 1 - e^{-(t - 1)}
+(0.0, 0.632120558829)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["Signal", "filtered_sine", "filtered_step", "time_grid"]
+
+Signal = Callable[[NDArray[np.float64]], NDArray[np.float64]]
+
+#: Default simulation step (s). See :mod:`aodi.simulation` for the accuracy it gives.
+DEFAULT_DT = 1e-3
+
+
+def time_grid(t_final: float, dt: float = DEFAULT_DT, t0: float = 0.0) -> NDArray[np.float64]:
+    """A uniform grid ``t0, t0 + dt, ..., t_final`` (``t_final`` included when reachable)."""
+    n = round((t_final - t0) / dt)
+    return t0 + dt * np.arange(n + 1, dtype=np.float64)
+
+
+def filtered_step(start: float = 1.0, amplitude: float = 1.0) -> Signal:
+    """``r = yd / (s + 1)`` with ``yd = amplitude * 1(t - start)``: ``1 - e^{-(t - start)}``."""
+
+    def r(t: ArrayLike) -> NDArray[np.float64]:
+        tt = np.asarray(t, dtype=np.float64)
+        tau = np.maximum(tt - start, 0.0)
+        return np.asarray(amplitude * -np.expm1(-tau), dtype=np.float64)
+
+    return r
+
+
+def filtered_sine(start: float = 1.0, omega: float = 1.0, amplitude: float = 1.0) -> Signal:
+    """``r = yd / (s + 1)`` with ``yd(t) = amplitude * sin(omega t)`` for ``t >= start``, else 0.
+
+    Closed form (convolution with ``e^{-t}``), for ``t >= start``::
+
+        r = A [ (sin wt - w cos wt) - e^{-(t - t0)} (sin wt0 - w cos wt0) ] / (1 + w^2)
+    """
+
+    def r(t: ArrayLike) -> NDArray[np.float64]:
+        tt = np.asarray(t, dtype=np.float64)
+        w = omega
+        steady = np.sin(w * tt) - w * np.cos(w * tt)
+        at_start = np.sin(w * start) - w * np.cos(w * start)
+        value = (steady - np.exp(-np.maximum(tt - start, 0.0)) * at_start) / (1.0 + w * w)
+        return np.asarray(np.where(tt >= start, amplitude * value, 0.0), dtype=np.float64)
+
+    return r

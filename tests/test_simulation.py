@@ -1,0 +1,161 @@
+"""Simulation against analytic (matrix-exponential) and method-of-steps references."""
+
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.linalg
+
+from aodi.controller import AODIDesign
+from aodi.errors import DelayError, SignalError
+from aodi.loop import ClosedLoop
+from aodi.models import TransferFunction
+from aodi.signals import filtered_sine, filtered_step, time_grid
+from aodi.simulation import simulate
+
+
+def _analytic_filtered_step(loop, t, start=1.0):
+    """Exact response to r = (1 - e^{-(t - start)}) 1(t - start): the loop augmented with the
+    reference filter 1/(s+1) driven by a unit step, propagated by expm at each time."""
+    ss = loop.state_space
+    n = ss.n_states
+    a = np.zeros((n + 2, n + 2))
+    a[:n, :n] = ss.A
+    a[:n, n] = ss.B[:, 0]  # r drives the loop
+    a[n, n] = -1.0  # filter state r' = -r + 1
+    a[n, n + 1] = 1.0  # the unit step, a constant state
+    c = np.zeros((4, n + 2))
+    c[:, :n] = ss.C
+    c[:, n] = ss.D[:, 0]
+    x0 = np.zeros(n + 2)
+    x0[n + 1] = 1.0
+    out = np.zeros((t.size, 4))
+    for k, tk in enumerate(t):
+        if tk > start:
+            out[k] = c @ (scipy.linalg.expm(a * (tk - start)) @ x0)
+    return out
+
+
+def test_delay_free_step_matches_analytic_solution(rohrs_design, rohrs_G):
+    # Issue requirement: 1e-6 relative to the analytic solution at the default step.
+    loop = ClosedLoop(rohrs_design, rohrs_G)
+    t = time_grid(20.0)
+    res = simulate(loop, t, filtered_step(1.0))
+    ref = _analytic_filtered_step(loop, t[::50])
+    for i, name in enumerate(["e", "u", "y", "d_l_hat"]):
+        sim = getattr(res, name)[::50]
+        scale = np.max(np.abs(ref[:, i]))
+        assert np.max(np.abs(sim - ref[:, i])) <= 1e-6 * scale, name
+
+
+def test_filtered_sine_closed_form_matches_ode():
+    r = filtered_sine(start=1.0)
+    sol = scipy.integrate.solve_ivp(
+        lambda t, x: [-x[0] + (np.sin(t) if t >= 1 else 0.0)],
+        (1.0, 12.0),
+        [0.0],
+        rtol=1e-12,
+        atol=1e-14,
+        dense_output=True,
+    )
+    t = np.linspace(1.0, 12.0, 50)
+    np.testing.assert_allclose(r(t), sol.sol(t)[0], atol=1e-10)
+    assert r(np.array([0.5]))[0] == 0.0
+
+
+def _method_of_steps(loop, t_end, r_fun):
+    """Independent reference: solve_ivp on each delay interval, the plant input taken from the
+    previous interval's dense output (the classical method of steps)."""
+    sys = loop.open_state_space
+    tau = loop.delay
+    n = sys.n_states
+    pieces = []
+
+    def u_of(t):
+        if t <= 0:  # at rest before t = 0 (r(0) = 0 here, so u(0) = 0 too)
+            return 0.0
+        sol = pieces[min(int(t / tau), len(pieces) - 1)][2]  # rounding at the ends is harmless
+        w = np.array([r_fun(t), 0.0, u_of(t - tau)])
+        return float(sys.C[1] @ sol(t) + sys.D[1] @ w)
+
+    x0 = np.zeros(n)
+    t0 = 0.0
+    while t0 < t_end - 1e-12:
+        t1 = min(t0 + tau, t_end)
+
+        def f(t, x):
+            w = np.array([r_fun(t), 0.0, u_of(t - tau)])
+            return sys.A @ x + sys.B @ w
+
+        sol = scipy.integrate.solve_ivp(
+            f, (t0, t1), x0, method="DOP853", rtol=1e-11, atol=1e-13, dense_output=True
+        )
+        pieces.append((t0, t1, sol.sol))
+        x0 = sol.y[:, -1]
+        t0 = t1
+
+    def y_of(t):
+        sol = pieces[min(int(t / tau), len(pieces) - 1)][2]
+        w = np.array([r_fun(t), 0.0, u_of(t - tau)])
+        return float(sys.C[2] @ sol(t) + sys.D[2] @ w)
+
+    return y_of
+
+
+@pytest.mark.parametrize("dt", [2e-3, 1e-3])
+def test_delayed_loop_matches_method_of_steps(dt):
+    # A delayed first-order loop (tau/eps = 0.5, stable) with the paper's filtered sine.
+    Gp = TransferFunction([2.0], [1.0, 4.0])
+    loop = ClosedLoop(AODIDesign.from_eps(Gp, 0.2), TransferFunction([2.5], [1.0, 4.0], 0.1))
+    rf = filtered_sine(start=0.2)
+    y_ref = _method_of_steps(loop, 3.0, lambda t: float(rf(np.array([t]))[0]))
+    res = simulate(loop, time_grid(3.0, dt), rf)
+    idx = np.arange(0, res.t.size, int(round(0.1 / dt)))
+    err = max(abs(res.y[i] - y_ref(res.t[i])) for i in idx)
+    # second-order method: measured error 0.079 dt^2 for dt = 4e-3 ... 5e-4 (clean order 2);
+    # the bound allows a factor 2.5 over that constant.
+    assert err < 0.2 * dt**2
+
+
+def test_delay_must_be_whole_steps(rohrs_design, rohrs_G):
+    loop = ClosedLoop(rohrs_design, rohrs_G.with_delay(0.0505))
+    with pytest.raises(DelayError, match="whole number of steps"):
+        simulate(loop, time_grid(1.0, 1e-3), 1.0)
+    loop2 = ClosedLoop(rohrs_design, rohrs_G.with_delay(0.0005))
+    with pytest.raises(DelayError, match="dt = 0.0005"):
+        simulate(loop2, time_grid(1.0, 1e-3), 1.0)
+
+
+def test_bad_signals_and_grids(rohrs_design, rohrs_G):
+    loop = ClosedLoop(rohrs_design, rohrs_G)
+    t = time_grid(1.0)
+    with pytest.raises(SignalError, match="shape"):
+        simulate(loop, t, np.ones(3))
+    with pytest.raises(SignalError, match="NaN"):
+        simulate(loop, t, np.full(t.size, np.nan))
+    with pytest.raises(SignalError, match="increasing"):
+        simulate(loop, t[::-1], 1.0)
+    with pytest.raises(SignalError, match="uniform"):
+        simulate(loop, np.array([0.0, 0.1, 0.3]), 1.0)
+
+
+def test_unstable_loop_is_flagged_diverged_without_nan(rohrs_G):
+    Gp = TransferFunction([1.76], [1.0, 0.8761])
+    loop = ClosedLoop(AODIDesign.from_eps(Gp, 0.01), rohrs_G)  # unstable (see test_analysis)
+    res = simulate(loop, time_grid(50.0, 1e-3), filtered_step())
+    assert res.diverged
+    assert res.t[-1] < 50.0
+    assert np.all(np.isfinite(res.y)) and np.all(np.isfinite(res.u))
+
+
+def test_observer_estimates_lumped_disturbance(rohrs_design, rohrs_G):
+    # d_l_hat = y - Gp u must equal d_l = (G - Gp) u + d (eq. 13): simulate G u and Gp u
+    # separately on the simulated u with scipy's lsim (an independent integrator).
+    import scipy.signal
+
+    loop = ClosedLoop(rohrs_design, rohrs_G)
+    t = time_grid(10.0)
+    d = 0.3 * np.sin(2.0 * t)
+    res = simulate(loop, t, filtered_step(), d)
+    _, gu, _ = scipy.signal.lsim((rohrs_G.num, rohrs_G.den), res.u, t)
+    _, gpu, _ = scipy.signal.lsim((rohrs_design.Gp.num, rohrs_design.Gp.den), res.u, t)
+    np.testing.assert_allclose(res.d_l_hat, gu - gpu + d, atol=1e-6)
