@@ -109,7 +109,7 @@ def test_delayed_loop_matches_method_of_steps(dt):
     rf = filtered_sine(start=0.2)
     y_ref = _method_of_steps(loop, 3.0, lambda t: float(rf(np.array([t]))[0]))
     res = simulate(loop, time_grid(3.0, dt), rf)
-    idx = np.arange(0, res.t.size, int(round(0.1 / dt)))
+    idx = np.arange(0, res.t.size, round(0.1 / dt))
     err = max(abs(res.y[i] - y_ref(res.t[i])) for i in idx)
     # second-order method: measured error 0.079 dt^2 for dt = 4e-3 ... 5e-4 (clean order 2);
     # the bound allows a factor 2.5 over that constant.
@@ -121,7 +121,7 @@ def test_delay_must_be_whole_steps(rohrs_design, rohrs_G):
     with pytest.raises(DelayError, match="whole number of steps"):
         simulate(loop, time_grid(1.0, 1e-3), 1.0)
     loop2 = ClosedLoop(rohrs_design, rohrs_G.with_delay(0.0005))
-    with pytest.raises(DelayError, match="dt = 0.0005"):
+    with pytest.raises(DelayError, match=r"dt = 0\.0005"):
         simulate(loop2, time_grid(1.0, 1e-3), 1.0)
 
 

@@ -201,47 +201,46 @@ def simulate(
     rs = _sample(r, tt, "r")
     ds = _sample(d, tt, "d")
     m = _delay_steps(loop.delay, dt)
-    sys = loop.open_state_space  # inputs [r, d, u_delayed], outputs [e, u, y, d_l_hat]
-    if m == 0:
-        sys = loop.state_space
+    # inputs [r, d] (delay-free) or [r, d, u_delayed]; outputs [e, u, y, d_l_hat]
+    sys = loop.state_space if m == 0 else loop.open_state_space
     phi, b0, b1 = foh_discretise(sys, dt)
-    c, dmat = sys.C, sys.D
     n_t = tt.size
-    out = np.zeros((n_t, 4))
-    x = np.zeros(sys.n_states)
+    rd = np.column_stack([rs, ds])
     limit = divergence_limit * max(1.0, float(np.max(np.abs(rs))), float(np.max(np.abs(ds))))
-    u_hist = np.zeros(n_t)  # u at the samples, for the delay line
-    diverged = False
-    last = n_t
+    xs = np.zeros((n_t, sys.n_states))
     with np.errstate(over="ignore", invalid="ignore"):
         if m == 0:
-            w = np.column_stack([rs, ds])
-            for k in range(n_t):
-                out[k] = c @ x + dmat @ w[k]
-                if k + 1 < n_t:
-                    x = phi @ x + b0 @ w[k] + b1 @ w[k + 1]
-                if not np.isfinite(x).all() or np.abs(out[k]).max() > limit:
-                    diverged, last = True, k
-                    break
+            # x[k+1] = Phi x[k] + v[k]; the forcing v is computed for all k at once
+            v = rd[:-1] @ b0.T + rd[1:] @ b1.T
+            x = np.zeros(sys.n_states)
+            for k in range(n_t - 1):
+                x = phi @ x + v[k]
+                xs[k + 1] = x
+            out = xs @ sys.C.T + rd @ sys.D.T
         else:
             # Over step k the plant sees u on [t_{k-m}, t_{k+1-m}]: it starts from the
-            # right limit u_hist[k-m] and ends at the left limit of u_hist[k+1-m]. At
-            # t[0] the left limit is the rest value 0, so a jump of u at t[0] (a step in r
-            # through a biproper C) is delayed exactly instead of being smeared over a step.
-            w_start = np.zeros(3)
-            w_end = np.zeros(3)
+            # right limit u[k-m] and ends at the left limit of u[k+1-m]. At t[0] the left
+            # limit is the rest value 0, so a jump of u at t[0] (a step in r through a
+            # biproper C) is delayed exactly instead of being smeared over a step.
+            v = rd[:-1] @ b0[:, :2].T + rd[1:] @ b1[:, :2].T
+            bu0, bu1 = b0[:, 2], b1[:, 2]
+            cu = sys.C[1]
+            du_rd = rd @ sys.D[1, :2]
+            du_u = float(sys.D[1, 2])
+            u_hist = np.zeros(n_t)
+            x = np.zeros(sys.n_states)
             for k in range(n_t):
-                w_start[0], w_start[1] = rs[k], ds[k]
-                w_start[2] = u_hist[k - m] if k >= m else 0.0
-                out[k] = c @ x + dmat @ w_start
-                u_hist[k] = out[k, 1]
+                u_start = u_hist[k - m] if k >= m else 0.0
+                u_hist[k] = cu @ x + du_rd[k] + du_u * u_start
                 if k + 1 < n_t:
-                    w_end[0], w_end[1] = rs[k + 1], ds[k + 1]
-                    w_end[2] = u_hist[k + 1 - m] if k + 1 - m >= 1 else 0.0
-                    x = phi @ x + b0 @ w_start + b1 @ w_end
-                if not np.isfinite(x).all() or np.abs(out[k]).max() > limit:
-                    diverged, last = True, k
-                    break
+                    u_end = u_hist[k + 1 - m] if k + 1 - m >= 1 else 0.0
+                    x = phi @ x + v[k] + bu0 * u_start + bu1 * u_end
+                    xs[k + 1] = x
+            u_del = np.concatenate([np.zeros(m), u_hist[: n_t - m]])[:n_t]
+            out = xs @ sys.C.T + np.column_stack([rd, u_del]) @ sys.D.T
+    bad = np.flatnonzero(~np.isfinite(out).all(axis=1) | (np.abs(out).max(axis=1) > limit))
+    diverged = bad.size > 0
+    last = int(bad[0]) if diverged else n_t
     keep = slice(0, last)
     return SimulationResult(
         tt[keep],

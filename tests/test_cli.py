@@ -1,0 +1,133 @@
+"""The command line: verdicts, JSON, and one-line errors with exit code 2."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from aodi.cli import main
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+GOOD = """
+[plant]
+num = [458.0]
+den = [1.0, 31.0, 259.0, 229.0]
+[primary]
+num = [1.76]
+den = [1.0, 0.8761]
+[filter]
+eps = 0.1
+[simulation]
+t_final = 5.0
+"""
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "case.toml"
+    p.write_text(text)
+    return p
+
+
+def test_analyze_prints_verdicts_and_writes_json(tmp_path, capsys):
+    cfg = _write(tmp_path, GOOD)
+    assert main(["analyze", str(cfg)]) == 0
+    out = capsys.readouterr().out
+    assert "Theorem 2" in out and "STABLE" in out and "Theorem 3" in out
+    data = json.loads((tmp_path / "case.analysis.json").read_text())
+    assert set(data) >= {"small_gain", "closed_loop", "error_bound", "responses"}
+    # Rohrs: the small-gain peak is below 1 near 10 rad/s (paper, Sec. IV.A)
+    assert data["small_gain"]["holds"] and 5 < data["small_gain"]["omega"] < 20
+    assert data["closed_loop"]["stable"]
+
+
+def test_analyze_json_on_stdout_for_the_shipped_examples(tmp_path, capsys):
+    for name in ("rohrs.toml", "delayed_first_order.toml"):
+        out_file = tmp_path / (name + ".json")
+        assert main(["analyze", str(EXAMPLES / name), "-o", str(out_file), "--json"]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data == json.loads(out_file.read_text())
+    # delayed_first_order: L = e^{-0.1 s}/(0.1 s), delay margin pi/2 * 0.1 - 0.1 (closed form)
+    margins = data["closed_loop"]["margins"]
+    assert margins["delay_margin"] == pytest.approx(0.05707963267948966, rel=1e-9)
+    assert data["closed_loop"]["method"] == "argument-principle"
+
+
+BAD = [
+    ("missing.toml", None, "no such file"),
+    ("bad.toml", "[plant\nnum = 1", "malformed TOML"),
+    ("unknown.toml", GOOD + "\n[extra]\nx = 1\n", "unknown key"),
+    ("typo.toml", GOOD.replace("eps = 0.1", "eps = 0.1\nepsilon = 2"), "unknown key"),
+    ("neg_eps.toml", GOOD.replace("eps = 0.1", "eps = -0.1"), "greater than 0"),
+    ("nan.toml", GOOD.replace("num = [458.0]", "num = [nan]"), "NaN"),
+    ("improper.toml", GOOD.replace("num = [458.0]", "num = [1.0, 2.0, 3.0, 4.0, 5.0]"), "improper"),
+    (
+        "zero_den.toml",
+        GOOD.replace("den = [1.0, 31.0, 259.0, 229.0]", "den = [0.0]"),
+        "denominator is zero",
+    ),
+    ("neg_delay.toml", GOOD.replace("[primary]", "delay = -1.0\n[primary]"), "delay must be"),
+    ("nmp.toml", GOOD.replace("num = [1.76]", "num = [1.0, -1.0]"), "minimum phase"),
+    (
+        "unstable.toml",
+        GOOD.replace("den = [1.0, 0.8761]", "den = [1.0, -0.8761]"),
+        "must be stable",
+    ),
+    (
+        "low_N.toml",
+        GOOD.replace("den = [1.0, 0.8761]", "den = [1.0, 2.0, 1.0]").replace(
+            "eps = 0.1", "eps = 0.1\nN = 1"
+        ),
+        "relative degree",
+    ),
+    ("missing_key.toml", GOOD.replace("eps = 0.1", ""), "eps"),
+    (
+        "delay_step.toml",
+        GOOD.replace("[primary]", "delay = 0.0015\n[primary]"),
+        "whole number of steps",
+    ),
+    ("string.toml", GOOD.replace("eps = 0.1", 'eps = "0.1"'), "eps"),
+]
+
+
+@pytest.mark.parametrize(("name", "text", "match"), BAD)
+def test_bad_input_is_one_line_exit_2(tmp_path, capsys, name, text, match):
+    path = tmp_path / name
+    if text is not None:
+        path.write_text(text)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("aodi: error: ")
+    assert match in err
+    assert "Traceback" not in err
+
+
+def test_bad_options_are_one_line_exit_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", "nosuch", "--out", "x"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "invalid choice" in err
+
+
+def test_help_documents_the_file_format():
+    out = subprocess.run(
+        [sys.executable, "-m", "aodi.cli", "analyze", "--help"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    assert "[plant]" in out and "[filter]" in out and "eps" in out
+
+
+def test_reproduce_rohrs_writes_everything(tmp_path, capsys):
+    out = tmp_path / "rohrs"
+    assert main(["reproduce", "rohrs", "--out", str(out)]) == 0
+    for f in ("fig2.png", "fig3.png", "metrics.json", "report.md"):
+        assert (out / f).stat().st_size > 0
+    data = json.loads((out / "metrics.json").read_text())
+    assert data["example"] == "rohrs"
+    assert {c["verdict"] for c in data["claims"]} <= {"confirmed", "contradicted", "not-checkable"}
+    assert "claims:" in capsys.readouterr().out

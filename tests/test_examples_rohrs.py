@@ -1,0 +1,84 @@
+"""Example A end to end: metrics.json schema and its numbers against independent sources."""
+
+import json
+
+import control
+import numpy as np
+import pytest
+
+from aodi.examples import rohrs
+from aodi.loop import ClosedLoop
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    d = tmp_path_factory.mktemp("rohrs")
+    rohrs.reproduce(d)
+    return d
+
+
+@pytest.fixture(scope="module")
+def metrics(out):
+    return json.loads((out / "metrics.json").read_text())
+
+
+def test_schema(metrics):
+    assert metrics["example"] == "rohrs"
+    sg = metrics["small_gain"]
+    assert isinstance(sg["peak"], float) and isinstance(sg["omega"], float)
+    assert isinstance(sg["holds"], bool)
+    cl = metrics["closed_loop"]
+    assert isinstance(cl["stable"], bool)
+    assert all(len(p) == 2 for p in cl["poles"])
+    assert isinstance(metrics["error_bound"]["P_L1"], float)
+    step, sine = metrics["responses"]["step"], metrics["responses"]["sine"]
+    assert {"max_abs_error", "final_abs_error"} <= set(step)
+    assert {"max_abs_error", "steady_state_amplitude"} <= set(sine)
+    ids = [c["id"] for c in metrics["claims"]]
+    assert len(ids) == len(set(ids)) >= 5
+    for c in metrics["claims"]:
+        assert c["verdict"] in ("confirmed", "contradicted", "not-checkable")
+        assert c["statement"] and c["evidence"]
+
+
+def test_paper_claims_about_the_peak(metrics):
+    # Paper Sec. IV.A: maximum below 1, around 10 rad/s.
+    assert metrics["small_gain"]["holds"]
+    assert 5.0 < metrics["small_gain"]["omega"] < 20.0
+
+
+def test_poles_match_python_control(metrics):
+    G, Gp = rohrs.plant(), rohrs.primary_model()
+    Q = control.tf([1.0], [0.1, 1.0])
+    C = Q / ((1 - Q) * control.tf(Gp.num, Gp.den))
+    ref = control.feedback(control.minreal(C, verbose=False) * control.tf(G.num, G.den), 1)
+    expected = np.sort_complex(np.append(ref.poles(), -0.8761))  # + Gp's fixed mode
+    ours = np.sort_complex(np.array([complex(a, b) for a, b in metrics["closed_loop"]["poles"]]))
+    np.testing.assert_allclose(ours, expected, rtol=1e-7)
+    assert metrics["closed_loop"]["stable"]
+
+
+def test_sine_amplitude_matches_frequency_response(metrics):
+    # Steady state: r -> sin(t)/(s+1) has amplitude 1/sqrt(2) at w = 1 and e = P r, so the
+    # error amplitude is |P(j1)| / sqrt(2), from the exact frequency response (no simulation).
+    from aodi.controller import AODIDesign
+
+    design = AODIDesign.from_eps(rohrs.primary_model(), rohrs.EPS)
+    p1 = abs(ClosedLoop(design, rohrs.plant()).sensitivity(np.array([1.0]))[0])
+    amp = metrics["responses"]["sine"]["steady_state_amplitude"]
+    assert amp == pytest.approx(p1 / np.sqrt(2), rel=1e-3)
+
+
+def test_step_error_vanishes_and_bound_holds(metrics):
+    step = metrics["responses"]["step"]
+    assert step["final_abs_error"] < 1e-6  # e -> 0 (Theorem 3, Q(0) = 1)
+    assert step["max_abs_error"] <= metrics["error_bound"]["P_L1"]  # ||r||_inf = 1
+
+
+def test_report_and_figures(out):
+    text = (out / "report.md").read_text()
+    for cid in ("A1", "A2", "A3", "A4", "A5", "A6"):
+        assert cid in text
+    assert "fig2.png" in text and "fig3.png" in text
+    for f in ("fig2.png", "fig3.png"):
+        assert (out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
