@@ -131,3 +131,8 @@ def test_reproduce_rohrs_writes_everything(tmp_path, capsys):
     assert data["example"] == "rohrs"
     assert {c["verdict"] for c in data["claims"]} <= {"confirmed", "contradicted", "not-checkable"}
     assert "claims:" in capsys.readouterr().out
+
+
+def test_reproduce_all_uses_one_folder_per_example(tmp_path, capsys):
+    assert main(["reproduce", "all", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "rohrs" / "metrics.json").is_file()

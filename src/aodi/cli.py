@@ -86,7 +86,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         if not args.dt > 0:
             raise AodiError(f"--dt must be > 0, got {args.dt}")
         kwargs["dt"] = args.dt
-    multi = len(names) > 1
+    multi = args.name == "all"
     for name in tqdm(names, desc="examples", unit="example", disable=not multi, file=sys.stderr):
         out = args.out / name if multi else args.out
         data = reproduce(name, out, **kwargs)
