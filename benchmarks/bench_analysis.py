@@ -10,24 +10,14 @@ Printed ratios are time(aodi) / time(other); the differences show the work is th
 
 from __future__ import annotations
 
-import time
-
 import control
 import numpy as np
+from _timing import best_of
 
 from aodi.analysis import small_gain, stability_margins
 from aodi.controller import AODIDesign
 from aodi.examples.rohrs import plant, primary_model
 from aodi.loop import ClosedLoop
-
-
-def best_of(fn, repeat: int = 5) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main() -> None:

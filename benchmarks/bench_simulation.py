@@ -11,26 +11,16 @@ same.
 
 from __future__ import annotations
 
-import time
-
 import control
 import numpy as np
 import scipy.signal
+from _timing import best_of
 
 from aodi.controller import AODIDesign
 from aodi.examples.rohrs import plant, primary_model
 from aodi.loop import ClosedLoop
 from aodi.signals import filtered_step, time_grid
 from aodi.simulation import simulate
-
-
-def best_of(fn, repeat: int = 5) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main() -> None:

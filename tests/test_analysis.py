@@ -220,3 +220,17 @@ def test_delayed_l1_converges_to_delay_free_value(rohrs_design, rohrs_G):
     larger = tracking_error_bound(ClosedLoop(rohrs_design, rohrs_G.with_delay(1e-2))).P_L1
     assert base < small < larger
     assert small - base < 0.05 * base
+
+
+def test_corollary2_operator_is_P_and_signal_bound(rohrs_design, rohrs_G):
+    # Corollary 2: (1 - Q)(1 + Delta Q)^-1 with Delta = G/Gp - 1, written from the paper.
+    loop = ClosedLoop(rohrs_design, rohrs_G)
+    w = np.logspace(-2, 3, 40)
+    q = rohrs_design.Q.freqresp(w)
+    delta = rohrs_G.freqresp(w) / rohrs_design.Gp.freqresp(w) - 1
+    np.testing.assert_allclose(loop.sensitivity(w), (1 - q) / (1 + delta * q), rtol=1e-12)
+    b = tracking_error_bound(loop)
+    t = np.linspace(0, 3 * np.pi, 301)  # holds 3 pi / 2, where sin t - 0.5 = -1.5
+    assert b.bound_for_signals(np.sin(t), 0.5 * np.ones_like(t)) == pytest.approx(1.5 * b.P_L1)
+    with pytest.raises(ValueError):
+        b.bound_for_signals(np.array([np.nan]))

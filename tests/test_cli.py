@@ -136,3 +136,16 @@ def test_reproduce_rohrs_writes_everything(tmp_path, capsys):
 def test_reproduce_all_uses_one_folder_per_example(tmp_path, capsys):
     assert main(["reproduce", "all", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "rohrs" / "metrics.json").is_file()
+
+
+def test_unstable_loop_is_reported_not_hidden(tmp_path, capsys):
+    # eps = 0.01 destabilises Rohrs' loop (test_analysis: eigenvalue verdict)
+    cfg = _write(tmp_path, GOOD.replace("eps = 0.1", "eps = 0.01"))
+    assert main(["analyze", str(cfg)]) == 0
+    out = capsys.readouterr().out
+    assert "UNSTABLE" in out and "DIVERGED" in out and "no bound" in out
+    data = json.loads((tmp_path / "case.analysis.json").read_text())
+    assert data["error_bound"]["P_L1"] is None
+    assert data["closed_loop"]["margins"]["delay_margin"] == 0.0
+    assert data["responses"]["step"]["diverged"] is True
+    assert data["responses"]["t_final"] == 5.0

@@ -103,12 +103,13 @@ def _verdict_lines(s: LoopSummary) -> list[str]:
     t2 = "holds (< 1)" if sg.holds else "fails (>= 1)"
     if not sg.applicable:
         t2 += "; not applicable: G is unstable"
+    dm = f"{m.delay_margin:.4g} s" if st.stable else "0 (the loop is already unstable)"
     lines = [
         f"Theorem 2 (small gain): sup |(1 - G/Gp) Q| = {sg.peak:.6g} at {sg.omega:.4g} rad/s: {t2}",
         f"Theorem 1 (exact, {st.method}): {'STABLE' if st.stable else 'UNSTABLE'}: {st.reason}",
         f"  margins: gain {m.gain_margin:.4g} ({m.gain_margin_db:.3g} dB) at "
         f"{m.phase_crossover:.4g} rad/s, phase {m.phase_margin:.4g} deg at "
-        f"{m.gain_crossover:.4g} rad/s, delay margin {m.delay_margin:.4g} s",
+        f"{m.gain_crossover:.4g} rad/s, delay margin {dm}",
     ]
     if b is None:
         lines.append("Theorem 3: no bound (the loop is unstable, ||P||_L1 is infinite)")

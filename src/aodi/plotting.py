@@ -42,9 +42,11 @@ def plot_magnitudes(
         ax.annotate(
             f"{marker_label}: {marker[1]:.4f} at {marker[0]:.3g} rad/s",
             xy=marker,
-            xytext=(10, 10),
+            xytext=(12, -16),
             textcoords="offset points",
             fontsize=9,
+            va="top",
+            bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9},
         )
     ax.set_xlabel("frequency  $\\omega$  (rad/s)")
     ax.set_ylabel("magnitude")

@@ -118,7 +118,8 @@ def stability_json(verdict: StabilityVerdict, margins: Margins) -> dict[str, Any
             "gain_crossover": margins.gain_crossover
             if not math.isnan(margins.gain_crossover)
             else None,
-            "delay_margin": margins.delay_margin,
+            # an unstable loop tolerates no extra delay; the crossing formula means nothing
+            "delay_margin": margins.delay_margin if verdict.stable else 0.0,
         },
     }
 

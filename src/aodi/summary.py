@@ -48,6 +48,7 @@ class LoopSummary:
     bound: TrackingBound | None
     step: SimulationResult
     sine: SimulationResult
+    t_final: float
 
     @property
     def design(self) -> AODIDesign:
@@ -85,7 +86,7 @@ def summarize(
     t = time_grid(t_final, dt)
     step = simulate(loop, t, filtered_step(reference_start))
     sine = simulate(loop, t, filtered_sine(reference_start))
-    return LoopSummary(loop, sg, verdict, margins, bound, step, sine)
+    return LoopSummary(loop, sg, verdict, margins, bound, step, sine, float(t[-1]))
 
 
 def _response_json(sim: SimulationResult, kind: str) -> dict[str, Any]:
@@ -129,7 +130,7 @@ def summary_json(s: LoopSummary) -> dict[str, Any]:
         "closed_loop": stability_json(s.stability, s.margins),
         "error_bound": bound,
         "responses": {
-            "t_final": float(s.step.t[-1]) if not s.step.diverged else None,
+            "t_final": s.t_final,
             "dt": s.step.dt,
             "reference": "r = yd/(s+1), yd = 1(t - t0) or sin(t) for t >= t0",
             "step": _response_json(s.step, "step"),

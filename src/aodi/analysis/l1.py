@@ -1,5 +1,8 @@
 """Theorem 3 and Corollary 2: the L1 norm of ``P`` and the tracking-error bound.
 
+Corollary 2's operator ``(1 - Q)(1 + Delta Q)^-1`` with ``G = (1 + Delta) Gp`` is
+``P`` itself (``1 + Delta Q = 1 - (1 - G Gp^-1) Q``), so one norm serves both.
+
 Definition 1 of the paper: ``||H||_L1 = integral_0^inf |h(t)| dt`` with ``h``
 the impulse response. A proper ``H`` with feed-through ``D`` has
 ``h = D delta(t) + C exp(A t) B``, so ``||H||_L1 = |D| + int |C e^{At} B| dt``.
@@ -26,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 from ..errors import AssumptionError, DelayError, NumericalError
@@ -147,6 +150,18 @@ class TrackingBound:
     def bound(self, r_minus_d_inf: float) -> float:
         """The bound on ``||e||_inf`` for a given ``||r - d||_inf``."""
         return self.P_L1 * float(r_minus_d_inf)
+
+    def bound_for_signals(self, r: ArrayLike, d: ArrayLike | None = None) -> float:
+        """The bound for sampled signals: ``P_L1 * max |r - d|`` over the samples.
+
+        The sampled maximum can only be below the true supremum; sample finely.
+        """
+        rr = np.asarray(r, dtype=np.float64)
+        dd = np.zeros_like(rr) if d is None else np.asarray(d, dtype=np.float64)
+        diff = rr - dd
+        if diff.size == 0 or not np.all(np.isfinite(diff)):
+            raise ValueError("r - d must be a non-empty array of finite samples")
+        return self.bound(float(np.max(np.abs(diff))))
 
     @property
     def constant_error_vanishes(self) -> bool:
