@@ -135,14 +135,18 @@ def test_argument_principle_agrees_with_eigenvalues(eps, rohrs_G):
         assert count == eig.unstable_poles
 
 
-def test_rohrs_loop_turns_unstable_for_small_eps(rohrs_G):
-    # A faster filter inverts Gp over a band where G and Gp differ: instability must appear.
+@pytest.mark.parametrize("eps", [0.1, 0.03, 0.01])
+def test_rohrs_verdict_matches_python_control_poles(rohrs_G, eps):
+    # A faster filter inverts Gp over a band where G and Gp differ; python-control's
+    # feedback() of C G (a different realisation and eigen-solver) decides independently.
     Gp = TransferFunction([1.76], [1.0, 0.8761])
-    verdicts = [
-        closed_loop_stability(ClosedLoop(AODIDesign.from_eps(Gp, e), rohrs_G)).stable
-        for e in (0.1, 0.01)
-    ]
-    assert verdicts == [True, False]
+    design = AODIDesign.from_eps(Gp, eps)
+    c = design.equivalent_controller
+    ref = control.feedback(control.tf(c.num, c.den) * control.tf(rohrs_G.num, rohrs_G.den), 1)
+    expected = bool(np.all(ref.poles().real < 0))
+    assert closed_loop_stability(ClosedLoop(design, rohrs_G)).stable == expected
+    if eps == 0.01:
+        assert not expected  # the case the simulation tests rely on
 
 
 @pytest.mark.parametrize("tau", [0.03, 0.06, 0.07, 0.12])

@@ -101,19 +101,21 @@ def _method_of_steps(loop, t_end, r_fun):
     return y_of
 
 
-@pytest.mark.parametrize("dt", [2e-3, 1e-3])
-def test_delayed_loop_matches_method_of_steps(dt):
+def test_delayed_loop_matches_method_of_steps_with_second_order_convergence():
     # A delayed first-order loop (tau/eps = 0.5, stable) with the paper's filtered sine.
     Gp = TransferFunction([2.0], [1.0, 4.0])
     loop = ClosedLoop(AODIDesign.from_eps(Gp, 0.2), TransferFunction([2.5], [1.0, 4.0], 0.1))
     rf = filtered_sine(start=0.2)
     y_ref = _method_of_steps(loop, 3.0, lambda t: float(rf(np.array([t]))[0]))
-    res = simulate(loop, time_grid(3.0, dt), rf)
-    idx = np.arange(0, res.t.size, round(0.1 / dt))
-    err = max(abs(res.y[i] - y_ref(res.t[i])) for i in idx)
-    # second-order method: measured error 0.079 dt^2 for dt = 4e-3 ... 5e-4 (clean order 2);
-    # the bound allows a factor 2.5 over that constant.
-    assert err < 0.2 * dt**2
+    errors = []
+    for dt in (2e-3, 1e-3):
+        res = simulate(loop, time_grid(3.0, dt), rf)
+        idx = np.arange(0, res.t.size, round(0.1 / dt))
+        errors.append(max(abs(res.y[i] - y_ref(res.t[i])) for i in idx))
+    # second order: halving dt divides the error by about 4
+    assert 3.0 < errors[0] / errors[1] < 5.0
+    # and the error is far below the response's size (|y| ~ 0.76)
+    assert errors[1] < 1e-6
 
 
 def test_delay_must_be_whole_steps(rohrs_design, rohrs_G):

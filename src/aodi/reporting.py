@@ -111,17 +111,18 @@ def stability_json(verdict: StabilityVerdict, margins: Margins) -> dict[str, Any
         "margins": {
             "gain_margin": margins.gain_margin,
             "gain_margin_db": margins.gain_margin_db,
-            "phase_crossover": finite_or_none(margins.phase_crossover)
-            if not math.isnan(margins.phase_crossover)
-            else None,
+            "phase_crossover": _crossing(margins.phase_crossover),
             "phase_margin_deg": margins.phase_margin,
-            "gain_crossover": margins.gain_crossover
-            if not math.isnan(margins.gain_crossover)
-            else None,
+            "gain_crossover": _crossing(margins.gain_crossover),
             # an unstable loop tolerates no extra delay; the crossing formula means nothing
             "delay_margin": margins.delay_margin if verdict.stable else 0.0,
         },
     }
+
+
+def _crossing(w: float) -> float | None:
+    """A crossover frequency, None where there is none (NaN in :class:`Margins`)."""
+    return None if math.isnan(w) else w
 
 
 def markdown_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
