@@ -14,6 +14,13 @@ The exact closed-loop maps, valid with a delay in ``G``, follow from (15) and
 These never divide by ``1 - Q`` (which vanishes at ``s = 0``). The state-space
 form (:meth:`ClosedLoop.state_space`) is built from the observer realisation
 and used where the loop is rational; tests check one against the other.
+
+The plant ``G`` is a :class:`~aodi.models.TransferFunction` (rational, with an
+exact input delay) or a :class:`~aodi.delay.DelayedSystem` (a delay inside the
+plant, such as a delayed actuator within a state-feedback loop). A delayed
+loop is represented exactly as a :class:`~aodi.delay.DelayedSystem`
+(:attr:`ClosedLoop.system`): its rational part with the plant's delay channel
+cut open.
 """
 
 from __future__ import annotations
@@ -25,11 +32,33 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .controller import AODIDesign
+from .delay import DelayedSystem
 from .errors import DelayError, ModelError
 from .models import TransferFunction
 from .statespace import StateSpace, append, close_loop
 
-__all__ = ["INPUTS", "OUTPUTS", "ClosedLoop"]
+__all__ = ["INPUTS", "OUTPUTS", "ClosedLoop", "Plant", "plant_response"]
+
+#: A true plant: rational with an input delay, or with a delay inside.
+Plant = TransferFunction | DelayedSystem
+
+
+def plant_response(G: Plant, omega: ArrayLike) -> NDArray[np.complex128]:
+    """``G(j omega)`` of a SISO plant, delay exact."""
+    if isinstance(G, TransferFunction):
+        return G.freqresp(omega)
+    return np.asarray(G.freqresp(omega)[..., 0, 0], dtype=np.complex128)
+
+
+def _plant_parts(G: Plant) -> tuple[StateSpace, int]:
+    """The plant's rational part (inputs ``[u, z_del]``, outputs ``[y, z]``) and ``k``."""
+    if isinstance(G, DelayedSystem):
+        return G.H, G.n_delay
+    if G.delay:
+        ds = DelayedSystem.from_tf(G)
+        return ds.H, ds.n_delay
+    return G.to_ss(), 0
+
 
 #: Names of the closed-loop inputs, in the order used by the state-space form.
 INPUTS = ("r", "d")
@@ -55,13 +84,18 @@ class ClosedLoop:
     """
 
     design: AODIDesign
-    G: TransferFunction
+    G: Plant
 
     def __post_init__(self) -> None:
         if not isinstance(self.design, AODIDesign):
             raise ModelError("design must be an AODIDesign")
-        if not isinstance(self.G, TransferFunction):
-            raise ModelError("G must be an aodi.models.TransferFunction")
+        if not isinstance(self.G, TransferFunction | DelayedSystem):
+            raise ModelError("G must be an aodi TransferFunction or DelayedSystem")
+        if isinstance(self.G, DelayedSystem) and (self.G.n_inputs, self.G.n_outputs) != (1, 1):
+            raise ModelError(
+                f"the plant must be SISO (u -> y); this DelayedSystem has {self.G.n_inputs} "
+                f"inputs and {self.G.n_outputs} outputs"
+            )
 
     @property
     def delay(self) -> float:
@@ -74,7 +108,7 @@ class ClosedLoop:
         w = np.asarray(omega, dtype=np.float64)
         gp = self.design.Gp.freqresp(w)
         q = self.design.Q.freqresp(w)
-        g = self.G.freqresp(w)
+        g = plant_response(self.G, w)
         dc = (1.0 - q) * gp + q * g
         p = (1.0 - q) * gp / dc
         u_r = q / dc
@@ -98,75 +132,87 @@ class ClosedLoop:
         """``L(j omega) = C(j omega) G(j omega)``, delay exact (infinite at omega = 0)."""
         w = np.asarray(omega, dtype=np.float64)
         with np.errstate(divide="ignore", invalid="ignore"):
-            return self.design.controller_frequency_response(w) * self.G.freqresp(w)
+            return self.design.controller_frequency_response(w) * plant_response(self.G, w)
 
-    # -- characteristic quasi-polynomial ------------------------------------
-    @cached_property
-    def characteristic_degree(self) -> int:
-        """Degree ``n`` of ``den_C den_G``, the principal part of the characteristic function."""
-        gp, q = self.design.Gp, self.design.Q
-        return (gp.num.size - 1) + (q.den.size - 1) + self.G.order
-
-    @cached_property
-    def is_neutral(self) -> bool:
-        """True if the loop gain is biproper and delayed: a neutral-type delay loop."""
-        c = self.design.equivalent_controller
-        return bool(self.G.delay > 0 and c.relative_degree + self.G.relative_degree == 0)
-
-    def characteristic(self, s: ArrayLike) -> ComplexArray:
-        """``den_C den_G + num_C num_G exp(-s tau)``; closed-loop poles are its zeros.
-
-        Evaluated factor by factor. Besides these, the loop has the poles of
-        ``Gp`` as fixed (stable) modes of the observer realisation.
-        """
-        z = np.asarray(s, dtype=np.complex128)
-        gp, q, g = self.design.Gp, self.design.Q, self.G
-        den_c = np.polyval(gp.num, z) * np.polyval(self.design.one_minus_q_den, z)
-        num_c = np.polyval(gp.den, z) * np.polyval(q.num, z)
-        term = num_c * np.polyval(g.num, z)
-        if g.delay:
-            term = term * np.exp(-z * g.delay)
-        return np.asarray(den_c * np.polyval(g.den, z) + term, dtype=np.complex128)
-
-    # -- state space ----------------------------------------------------------
+    # -- state space ------------------------------------------------------------
     @cached_property
     def open_state_space(self) -> StateSpace:
-        """The loop cut at the plant input.
+        """The loop's rational part, cut at the plant's delay channel.
 
-        Inputs ``[r, d, u_delayed]``, outputs ``[e, u, y, d_l_hat]``: the plant
-        is driven by the external ``u_delayed``; closing ``u_delayed = u(t -
-        tau)`` gives the loop. States: controller (observer form), then plant.
+        Inputs ``[r, d, z_del...]``, outputs ``[e, u, y, d_l_hat, z...]`` where
+        ``z_del(t) = z(t - tau)`` closes the loop (for an input delay ``z = u``).
+        For a delay-free plant there is no channel and this is the closed loop.
+        States: controller (observer form), then plant.
         """
-        k = self.design.observer_ss  # in [r, y], out [u, d_l_hat]
-        g0 = self.G.rational().to_ss()  # in u_g, out y0
-        blocks = append(k, g0)  # in [r_k, y_k, u_g], out [u, dl, y0]
-        return close_loop(
-            blocks,
-            M=[[0, 0, 0], [0, 0, 1], [0, 0, 0]],
-            N=[[1, 0, 0], [0, 1, 0], [0, 0, 1]],
-            outputs=[[0, 0, -1], [1, 0, 0], [0, 0, 1], [0, 1, 0]],
-            feedthrough=[[1, -1, 0], [0, 0, 0], [0, 1, 0], [0, 0, 0]],
-        ).balanced()
+        k_obs = self.design.observer_ss  # in [r, y], out [u, d_l_hat]
+        hp, k = _plant_parts(self.G)  # in [u, z_del], out [y0, z]
+        blocks = append(k_obs, hp)  # in [r_k, y_k, u_p, z_del], out [u, dl, y0, z]
+        nin, nout = 3 + k, 3 + k
+        M = np.zeros((nin, nout))
+        M[1, 2] = 1.0  # y_k = y0 (+ d)
+        M[2, 0] = 1.0  # u_p = u
+        N = np.zeros((nin, 2 + k))
+        N[0, 0] = 1.0  # r_k = r
+        N[1, 1] = 1.0  # y_k = y0 + d
+        N[3:, 2:] = np.eye(k)  # z_del external
+        sel = np.zeros((4 + k, nout))
+        ff = np.zeros((4 + k, 2 + k))
+        sel[0, 2], ff[0, 0], ff[0, 1] = -1.0, 1.0, -1.0  # e = r - y0 - d
+        sel[1, 0] = 1.0  # u
+        sel[2, 2], ff[2, 1] = 1.0, 1.0  # y = y0 + d
+        sel[3, 1] = 1.0  # d_l_hat
+        sel[4:, 3:] = np.eye(k)  # z
+        return close_loop(blocks, M=M, N=N, outputs=sel, feedthrough=ff).balanced()
+
+    @cached_property
+    def system(self) -> StateSpace | DelayedSystem:
+        """The exact loop: inputs ``[r, d]``, outputs ``[e, u, y, d_l_hat]``.
+
+        A :class:`StateSpace` for a delay-free plant, else a
+        :class:`~aodi.delay.DelayedSystem` (rational part
+        :attr:`open_state_space` closed through the delay).
+        """
+        _, k = _plant_parts(self.G)
+        if k == 0:
+            return self.open_state_space
+        return DelayedSystem(self.open_state_space, self.delay, k)
+
+    @property
+    def is_neutral(self) -> bool:
+        """True if the delayed signal feeds through to itself: a neutral-type delay loop."""
+        sys = self.system
+        return isinstance(sys, DelayedSystem) and sys.is_neutral
+
+    def characteristic(self, s: ArrayLike) -> ComplexArray:
+        """An entire function whose zeros are the closed-loop modes (observer states included).
+
+        ``det(s I - A)`` for a rational loop, the delay-aware determinant of
+        :meth:`aodi.delay.DelayedSystem.characteristic` otherwise.
+        """
+        sys = self.system
+        if isinstance(sys, DelayedSystem):
+            return sys.characteristic(s)
+        z = np.asarray(s, dtype=np.complex128).reshape(-1)
+        n = sys.n_states
+        lhs = z[:, None, None] * np.eye(n)[None] - sys.A[None]
+        return np.asarray(np.linalg.det(lhs), dtype=np.complex128).reshape(np.shape(s))
 
     @cached_property
     def state_space(self) -> StateSpace:
         """The closed loop, inputs ``[r, d]``, outputs ``[e, u, y, d_l_hat]``.
 
         Only for a delay-free ``G``; with a delay the loop is not rational
-        (use the frequency response, :mod:`aodi.analysis` or
+        (use :attr:`system`, the frequency response, :mod:`aodi.analysis` or
         :mod:`aodi.simulation`, or ``G.pade(order)`` explicitly).
         """
-        if self.G.delay:
+        sys = self.system
+        if isinstance(sys, DelayedSystem):
             raise DelayError(
-                f"the loop has a {self.G.delay} s delay and no finite state-space form; use "
+                f"the loop has a {self.delay} s delay and no finite state-space form; use "
                 "frequency_response(), the delay-aware analysis, or ClosedLoop(design, "
                 "G.pade(order)) for an explicit rational approximation"
             )
-        return close_loop(
-            self.open_state_space,
-            M=[[0, 0, 0, 0], [0, 0, 0, 0], [0, 1, 0, 0]],
-            N=[[1, 0], [0, 1], [0, 0]],
-        ).balanced()
+        return sys
 
     def poles(self) -> NDArray[np.complex128]:
         """Closed-loop poles (eigenvalues of the state-space form); delay-free loops only."""

@@ -38,6 +38,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from .delay import DelayedSystem
 from .errors import DelayError, SignalError
 from .loop import ClosedLoop
 from .statespace import StateSpace
@@ -45,7 +46,7 @@ from .statespace import StateSpace
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["SimulationResult", "foh_discretise", "simulate"]
+__all__ = ["SimulationResult", "foh_discretise", "simulate", "simulate_system"]
 
 FloatArray = NDArray[np.float64]
 SignalLike = ArrayLike | Callable[[FloatArray], ArrayLike] | float | None
@@ -174,6 +175,74 @@ def _delay_steps(tau: float, dt: float) -> int:
     return int(m)
 
 
+def _run(sys: StateSpace | DelayedSystem, dt: float, w: FloatArray) -> FloatArray:
+    """Outputs at the samples for inputs *w* (``n_t x m``), from rest. See the module docstring."""
+    n_t = w.shape[0]
+    if isinstance(sys, StateSpace):
+        phi, b0, b1 = foh_discretise(sys, dt)
+        # x[k+1] = Phi x[k] + v[k]; the forcing v is computed for all k at once
+        v = w[:-1] @ b0.T + w[1:] @ b1.T
+        xs = np.zeros((n_t, sys.n_states))
+        x = np.zeros(sys.n_states)
+        for k in range(n_t - 1):
+            x = phi @ x + v[k]
+            xs[k + 1] = x
+        return np.asarray(xs @ sys.C.T + w @ sys.D.T, dtype=np.float64)
+
+    m_steps = _delay_steps(sys.tau, dt)
+    H, m, p, kd = sys.H, sys.n_inputs, sys.n_outputs, sys.n_delay
+    phi, b0, b1 = foh_discretise(H, dt)
+    v = w[:-1] @ b0[:, :m].T + w[1:] @ b1[:, :m].T
+    bz0, bz1 = b0[:, m:], b1[:, m:]
+    c_z = H.C[p:]
+    dz_w = w @ H.D[p:, :m].T  # (n_t, kd)
+    d_zz = H.D[p:, m:]
+    z = np.zeros((n_t, kd))
+    xs = np.zeros((n_t, H.n_states))
+    x = np.zeros(H.n_states)
+    zero = np.zeros(kd)
+    # Over step k the delay line delivers z on [t_{k-m}, t_{k+1-m}]: it starts from the
+    # right limit z[k-m] and ends at the left limit of z[k+1-m]. At t[0] the left limit
+    # is the rest value 0, so a jump of z at t[0] (a step in r through a biproper
+    # controller) is delayed exactly instead of being smeared over a step.
+    for k in range(n_t):
+        z_start = z[k - m_steps] if k >= m_steps else zero
+        z[k] = c_z @ x + dz_w[k] + d_zz @ z_start
+        if k + 1 < n_t:
+            z_end = z[k + 1 - m_steps] if k + 1 - m_steps >= 1 else zero
+            x = phi @ x + v[k] + bz0 @ z_start + bz1 @ z_end
+            xs[k + 1] = x
+    z_del = np.vstack([np.zeros((m_steps, kd)), z[: n_t - m_steps]])[:n_t]
+    return np.asarray(xs @ H.C[:p].T + w @ H.D[:p, :m].T + z_del @ H.D[:p, m:].T, dtype=np.float64)
+
+
+def simulate_system(
+    sys: StateSpace | DelayedSystem,
+    t: ArrayLike,
+    w: ArrayLike,
+) -> FloatArray:
+    """Outputs of a (possibly delayed) system for sampled inputs *w*, from rest.
+
+    *w* has one row per time point and one column per input (a 1-D array for
+    a single input). The delay must be a whole number of steps. Returns an
+    ``n_t x p`` array; non-finite values appear only if the system blows up
+    (use :func:`simulate` for loops, which stops and flags divergence).
+    """
+    tt, dt = _check_grid(t)
+    wa = np.asarray(w, dtype=np.float64)
+    if wa.ndim == 1:
+        wa = wa[:, None]
+    if wa.shape != (tt.size, sys.n_inputs):
+        raise SignalError(
+            f"inputs have shape {wa.shape} but should be {(tt.size, sys.n_inputs)} "
+            "(time points x inputs)"
+        )
+    if not np.all(np.isfinite(wa)):
+        raise SignalError("inputs have NaN or infinite samples")
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _run(sys, dt, wa)
+
+
 def simulate(
     loop: ClosedLoop,
     t: ArrayLike,
@@ -200,48 +269,13 @@ def simulate(
     tt, dt = _check_grid(t)
     rs = _sample(r, tt, "r")
     ds = _sample(d, tt, "d")
-    m = _delay_steps(loop.delay, dt)
-    # inputs [r, d] (delay-free) or [r, d, u_delayed]; outputs [e, u, y, d_l_hat]
-    sys = loop.state_space if m == 0 else loop.open_state_space
-    phi, b0, b1 = foh_discretise(sys, dt)
-    n_t = tt.size
-    rd = np.column_stack([rs, ds])
-    limit = divergence_limit * max(1.0, float(np.max(np.abs(rs))), float(np.max(np.abs(ds))))
-    xs = np.zeros((n_t, sys.n_states))
+    _delay_steps(loop.delay, dt)  # a clear error before any work
     with np.errstate(over="ignore", invalid="ignore"):
-        if m == 0:
-            # x[k+1] = Phi x[k] + v[k]; the forcing v is computed for all k at once
-            v = rd[:-1] @ b0.T + rd[1:] @ b1.T
-            x = np.zeros(sys.n_states)
-            for k in range(n_t - 1):
-                x = phi @ x + v[k]
-                xs[k + 1] = x
-            out = xs @ sys.C.T + rd @ sys.D.T
-        else:
-            # Over step k the plant sees u on [t_{k-m}, t_{k+1-m}]: it starts from the
-            # right limit u[k-m] and ends at the left limit of u[k+1-m]. At t[0] the left
-            # limit is the rest value 0, so a jump of u at t[0] (a step in r through a
-            # biproper C) is delayed exactly instead of being smeared over a step.
-            v = rd[:-1] @ b0[:, :2].T + rd[1:] @ b1[:, :2].T
-            bu0, bu1 = b0[:, 2], b1[:, 2]
-            cu = sys.C[1]
-            du_rd = rd @ sys.D[1, :2]
-            du_u = float(sys.D[1, 2])
-            u_hist = np.zeros(n_t)
-            x = np.zeros(sys.n_states)
-            for k in range(n_t):
-                u_start = u_hist[k - m] if k >= m else 0.0
-                u_hist[k] = cu @ x + du_rd[k] + du_u * u_start
-                if k + 1 < n_t:
-                    u_end = u_hist[k + 1 - m] if k + 1 - m >= 1 else 0.0
-                    x = phi @ x + v[k] + bu0 * u_start + bu1 * u_end
-                    xs[k + 1] = x
-            u_del = np.concatenate([np.zeros(m), u_hist[: n_t - m]])[:n_t]
-            out = xs @ sys.C.T + np.column_stack([rd, u_del]) @ sys.D.T
+        out = _run(loop.system, dt, np.column_stack([rs, ds]))
+    limit = divergence_limit * max(1.0, float(np.max(np.abs(rs))), float(np.max(np.abs(ds))))
     bad = np.flatnonzero(~np.isfinite(out).all(axis=1) | (np.abs(out).max(axis=1) > limit))
     diverged = bad.size > 0
-    last = int(bad[0]) if diverged else n_t
-    keep = slice(0, last)
+    keep = slice(0, int(bad[0]) if diverged else tt.size)
     return SimulationResult(
         tt[keep],
         rs[keep],

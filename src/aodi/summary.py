@@ -25,8 +25,7 @@ from .analysis import (
     tracking_error_bound,
 )
 from .controller import AODIDesign
-from .loop import ClosedLoop
-from .models import TransferFunction
+from .loop import ClosedLoop, Plant
 from .reporting import small_gain_json, stability_json
 from .signals import DEFAULT_DT, filtered_sine, filtered_step, time_grid
 from .simulation import SimulationResult, simulate
@@ -55,7 +54,7 @@ class LoopSummary:
         return self.loop.design
 
     @property
-    def G(self) -> TransferFunction:
+    def G(self) -> Plant:
         return self.loop.G
 
     def bound_holds(self) -> bool | None:
@@ -71,7 +70,7 @@ class LoopSummary:
 
 def summarize(
     design: AODIDesign,
-    G: TransferFunction,
+    G: Plant,
     *,
     t_final: float = 20.0,
     dt: float = DEFAULT_DT,

@@ -18,16 +18,26 @@ from collections.abc import Callable, Iterable
 import numpy as np
 from numpy.typing import NDArray
 
+from ..delay import DelayedSystem
 from ..models import TransferFunction
+
+Model = TransferFunction | DelayedSystem
 
 #: Upper bound on the number of linear points added to resolve a delay.
 MAX_DELAY_POINTS = 400_000
 
 
-def characteristic_frequencies(models: Iterable[TransferFunction]) -> NDArray[np.float64]:
-    """Moduli and imaginary parts of all poles and zeros (zeros at the origin dropped)."""
+def characteristic_frequencies(models: Iterable[Model]) -> NDArray[np.float64]:
+    """Moduli and imaginary parts of all poles and zeros (zeros at the origin dropped).
+
+    For a :class:`~aodi.delay.DelayedSystem`, its
+    :meth:`~aodi.delay.DelayedSystem.corner_frequencies`.
+    """
     values: list[float] = []
     for m in models:
+        if isinstance(m, DelayedSystem):
+            values.extend(float(v) for v in m.corner_frequencies() if np.isfinite(v))
+            continue
         for r in np.concatenate([m.poles(), m.zeros()]):
             for v in (abs(r), abs(r.imag)):
                 if v > 0 and np.isfinite(v):
@@ -35,7 +45,7 @@ def characteristic_frequencies(models: Iterable[TransferFunction]) -> NDArray[np
     return np.asarray(sorted(values), dtype=np.float64)
 
 
-def frequency_span(models: Iterable[TransferFunction]) -> tuple[float, float]:
+def frequency_span(models: Iterable[Model]) -> tuple[float, float]:
     """``(w_lo, w_hi)``: three decades below the slowest, four above the fastest corner."""
     freqs = characteristic_frequencies(models)
     if freqs.size == 0:
@@ -44,7 +54,7 @@ def frequency_span(models: Iterable[TransferFunction]) -> tuple[float, float]:
 
 
 def frequency_grid(
-    models: Iterable[TransferFunction],
+    models: Iterable[Model],
     *,
     delay: float = 0.0,
     points_per_decade: int = 200,
@@ -73,7 +83,7 @@ def frequency_grid(
 
 def rolloff_frequency(
     magnitude: Callable[[NDArray[np.float64]], NDArray[np.float64]],
-    models: Iterable[TransferFunction],
+    models: Iterable[Model],
     *,
     level: float = 1e-6,
 ) -> float:

@@ -37,6 +37,7 @@ from ..loop import ClosedLoop
 from ..signals import time_grid
 from ..simulation import simulate
 from ..statespace import StateSpace
+from ._grid import characteristic_frequencies
 
 __all__ = ["L1Result", "TrackingBound", "l1_norm", "l1_norm_delayed", "tracking_error_bound"]
 
@@ -184,8 +185,7 @@ def l1_norm_delayed(loop: ClosedLoop, *, rtol: float = 1e-6) -> L1Result:
     The loop must be stable (check with :func:`closed_loop_stability` first);
     a response that diverges raises AssumptionError.
     """
-    models = [loop.design.Gp, loop.design.Q, loop.G]
-    fastest = max(float(np.max(np.abs(m.poles()))) if m.order else 0.0 for m in models)
+    fastest = float(np.max(characteristic_frequencies([loop.design.Gp, loop.design.Q, loop.G])))
     dt0 = min(1e-3, 0.02 / max(fastest, 1e-12))
     dt = loop.delay / int(np.ceil(loop.delay / dt0)) if loop.delay else dt0
     horizon = max(20.0, 200.0 * loop.delay)

@@ -72,8 +72,7 @@ def stability_margins(loop: ClosedLoop) -> Margins:
     (10.0, 90.0)
     """
     models = [loop.design.Gp, loop.design.Q, loop.G]
-    rational = ClosedLoop(loop.design, loop.G.rational())
-    top = rolloff_frequency(lambda x: np.abs(rational.loop_gain(x)), models, level=MIN_LOOP_GAIN)
+    top = rolloff_frequency(lambda x: np.abs(loop.loop_gain(x)), models, level=MIN_LOOP_GAIN)
     w = frequency_grid(models, delay=loop.delay, delay_until=top)
     L = loop.loop_gain(w)
     finite = np.isfinite(L) & (L != 0)

@@ -27,8 +27,9 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
 from ..controller import AODIDesign
-from ..models import TransferFunction
-from ._grid import frequency_grid, rolloff_frequency
+from ..loop import Plant, plant_response
+from ._grid import Model, frequency_grid, rolloff_frequency
+from .stability import plant_is_stable
 
 __all__ = ["PeakResult", "SmallGainResult", "peak_magnitude", "relative_peak", "small_gain"]
 
@@ -119,19 +120,19 @@ def peak_magnitude(
     return best
 
 
-def _grid_for(design: AODIDesign, G: TransferFunction) -> NDArray[np.float64]:
-    models = [design.Gp, design.Q, G]
-    g0 = G.rational()
+def _grid_for(design: AODIDesign, G: Plant) -> NDArray[np.float64]:
+    models: list[Model] = [design.Gp, design.Q, G]
 
     def envelope(w: NDArray[np.float64]) -> NDArray[np.float64]:
-        # the delay rotates G only; beyond where |G Q / Gp| is negligible it cannot matter
-        return np.asarray(np.abs(g0.freqresp(w) / design.Gp.freqresp(w) * design.Q.freqresp(w)))
+        # beyond where |G Q / Gp| is negligible the delay in G cannot matter
+        g = plant_response(G, w)
+        return np.asarray(np.abs(g / design.Gp.freqresp(w) * design.Q.freqresp(w)))
 
     top = rolloff_frequency(envelope, models, level=1e-9)
     return frequency_grid(models, delay=G.delay, delay_until=top)
 
 
-def small_gain(design: AODIDesign, G: TransferFunction) -> SmallGainResult:
+def small_gain(design: AODIDesign, G: Plant) -> SmallGainResult:
     """Theorem 2: ``sup_w |(1 - G Gp^-1) Q (j w)|`` and whether it is below one.
 
     >>> from aodi.models import TransferFunction
@@ -143,13 +144,13 @@ def small_gain(design: AODIDesign, G: TransferFunction) -> SmallGainResult:
     """
 
     def h(w: NDArray[np.float64]) -> NDArray[np.complex128]:
-        return (1.0 - G.freqresp(w) / design.Gp.freqresp(w)) * design.Q.freqresp(w)
+        return (1.0 - plant_response(G, w) / design.Gp.freqresp(w)) * design.Q.freqresp(w)
 
     res = peak_magnitude(h, _grid_for(design, G))
-    return SmallGainResult(res.peak, res.omega, res.peak < 1.0, G.rational().is_stable)
+    return SmallGainResult(res.peak, res.omega, res.peak < 1.0, plant_is_stable(G))
 
 
-def relative_peak(design: AODIDesign, G: TransferFunction) -> SmallGainResult:
+def relative_peak(design: AODIDesign, G: Plant) -> SmallGainResult:
     """Corollary 1: ``sup_w |Delta Q (j w)|`` with ``Delta = (G - Gp) / Gp``.
 
     Mathematically equal to :func:`small_gain` (``(1 - G Gp^-1) Q = -Delta Q``);
@@ -158,7 +159,7 @@ def relative_peak(design: AODIDesign, G: TransferFunction) -> SmallGainResult:
 
     def dq(w: NDArray[np.float64]) -> NDArray[np.complex128]:
         gp = design.Gp.freqresp(w)
-        return (G.freqresp(w) - gp) / gp * design.Q.freqresp(w)
+        return (plant_response(G, w) - gp) / gp * design.Q.freqresp(w)
 
     res = peak_magnitude(dq, _grid_for(design, G))
-    return SmallGainResult(res.peak, res.omega, res.peak < 1.0, G.rational().is_stable)
+    return SmallGainResult(res.peak, res.omega, res.peak < 1.0, plant_is_stable(G))

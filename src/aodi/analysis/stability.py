@@ -10,11 +10,13 @@ this is exactly closed-loop (internal) stability of ``u = C (r - y)``,
   called stable if every eigenvalue has real part below
   ``-1e-9 * max(1, max|lambda|)``, so that a pole on the imaginary axis
   blurred by rounding is never called stable.
-* **Delayed loop**: the argument principle on the characteristic
-  quasi-polynomial ``Delta(s) = den_C den_G + num_C num_G exp(-s tau)``,
-  normalised as ``Phi = Delta / (s + w0)^n`` (``n`` its degree, ``w0 > 0``) so
-  that ``Phi`` tends to a constant on the right half-plane's boundary at
-  infinity. The number of closed-loop poles in the open right half-plane is
+* **Delayed loop**: the argument principle on the characteristic function
+  ``chi(s)`` of the loop's exact delayed representation
+  (:meth:`aodi.delay.DelayedSystem.characteristic`: a determinant in which
+  ``exp(-s tau)`` appears, of degree ``n`` in ``s``, ``n`` the number of
+  states), normalised as ``Phi = chi / (s + w0)^n`` (``w0 > 0``) so that
+  ``Phi`` tends to one on the right half-plane's boundary at infinity. The
+  number of closed-loop poles in the open right half-plane is
   ``Z = -(arg Phi(j inf) - arg Phi(0)) / pi``. The phase is unwrapped on a
   grid that resolves the delay and is bisected until every step turns the
   phase by less than ``pi / 8``; the count is therefore exact unless
@@ -27,16 +29,19 @@ stable by assumption and listed in the verdict.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..delay import DelayedSystem
 from ..errors import NumericalError
-from ..loop import ClosedLoop
-from ._grid import frequency_grid, frequency_span, rolloff_frequency
+from ..loop import ClosedLoop, Plant
+from ..models import TransferFunction
+from ._grid import Model, frequency_grid, frequency_span, rolloff_frequency
 
-__all__ = ["StabilityVerdict", "closed_loop_stability", "count_rhp_zeros"]
+__all__ = ["StabilityVerdict", "closed_loop_stability", "count_rhp_zeros", "plant_is_stable"]
 
 #: Largest phase step (rad) accepted between neighbouring samples.
 MAX_PHASE_STEP = np.pi / 8
@@ -82,7 +87,8 @@ class StabilityVerdict:
 def closed_loop_stability(loop: ClosedLoop) -> StabilityVerdict:
     """Exact stability verdict for *loop* (see the module docstring for the methods)."""
     fixed = loop.design.Gp.poles()
-    if loop.delay == 0.0:
+    sys = loop.system
+    if not isinstance(sys, DelayedSystem):
         poles = loop.poles()
         scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
         threshold = -1e-9 * scale
@@ -96,20 +102,19 @@ def closed_loop_stability(loop: ClosedLoop) -> StabilityVerdict:
         )
         return StabilityVerdict(stable, "eigenvalues", n_bad, poles, max_re, fixed, None, reason)
 
-    if loop.is_neutral:
-        ratio = _neutral_ratio(loop)
-        if ratio >= 1.0:
-            return StabilityVerdict(
-                False,
-                "argument-principle",
-                -1,
-                None,
-                None,
-                fixed,
-                None,
-                f"neutral delay loop with |L(j inf)| = {ratio:.4g} >= 1: infinitely many poles "
-                "on or to the right of the imaginary axis",
-            )
+    if sys.is_neutral and sys.neutral_radius >= 1.0:
+        return StabilityVerdict(
+            False,
+            "argument-principle",
+            -1,
+            None,
+            None,
+            fixed,
+            None,
+            f"neutral delay loop whose delayed signal feeds through to itself with gain "
+            f"{sys.neutral_radius:.4g} >= 1: infinitely many poles on or to the right of the "
+            "imaginary axis",
+        )
     count, min_abs = count_rhp_zeros(loop)
     stable = count == 0
     reason = (
@@ -120,30 +125,57 @@ def closed_loop_stability(loop: ClosedLoop) -> StabilityVerdict:
     return StabilityVerdict(stable, "argument-principle", count, None, None, fixed, min_abs, reason)
 
 
-def _neutral_ratio(loop: ClosedLoop) -> float:
-    c = loop.design.equivalent_controller
-    return abs(c.num[0] * loop.G.num[0] / (c.den[0] * loop.G.den[0]))
+def plant_is_stable(G: Plant) -> bool:
+    """Stability of a plant on its own: poles for a rational one, argument principle with a delay.
+
+    An input delay does not change stability; a delay inside a feedback
+    loop (a :class:`~aodi.delay.DelayedSystem`) does.
+    """
+    if isinstance(G, TransferFunction):
+        return G.rational().is_stable
+    if G.is_neutral and G.neutral_radius >= 1.0:
+        return False
+    return count_rhp_zeros(G)[0] == 0
 
 
-def count_rhp_zeros(loop: ClosedLoop) -> tuple[int, float]:
-    """Number of zeros of the characteristic function in Re s > 0, and ``min |Phi|``.
+def _delay_channel_gain(sys: DelayedSystem) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
+    """``|H_zz(j w)|``: the gain around the delay; where it is negligible the delay is too."""
+    p, m = sys.n_outputs, sys.n_inputs
 
-    Raises NumericalError if the count is not an integer to within 0.1 (the
+    def gain(w: NDArray[np.float64]) -> NDArray[np.float64]:
+        h = sys.H.freqresp(w)[:, p:, m:]
+        return np.asarray(np.max(np.abs(h), axis=(1, 2)), dtype=np.float64)
+
+    return gain
+
+
+def count_rhp_zeros(system: ClosedLoop | DelayedSystem) -> tuple[int, float]:
+    """Number of modes in Re s > 0 of a loop or delayed system, and ``min |Phi|``.
+
+    Raises NumericalError if the count is not an integer to within 0.45 (the
     phase could not be resolved) or ``Phi`` vanishes on the grid.
     """
-    models = [loop.design.Gp, loop.design.Q, loop.G]
+    if isinstance(system, ClosedLoop):
+        sys = system.system
+        models: list[Model] = [system.design.Gp, system.design.Q, system.G]
+        chi: Callable[[NDArray[np.complex128]], NDArray[np.complex128]] = system.characteristic
+    else:
+        sys = system
+        models = [system]
+        chi = system.characteristic
+    if isinstance(sys, DelayedSystem):
+        n, delay = sys.H.n_states, sys.tau
+        top = rolloff_frequency(_delay_channel_gain(sys), models)
+    else:
+        n, delay, top = sys.n_states, 0.0, None
     lo, hi = frequency_span(models)
-    n = loop.characteristic_degree
-    w0 = float(np.sqrt(lo * hi) * 1e-2) if np.isfinite(lo * hi) else 1.0
-    w0 = max(w0, 1e-3)
+    w0 = max(float(np.sqrt(lo * hi)) * 1e-2, 1e-3)
 
     def phi(w: NDArray[np.float64]) -> NDArray[np.complex128]:
         s = 1j * w
-        return loop.characteristic(s) / (s + w0) ** n
+        return np.asarray(chi(s.astype(np.complex128)) / (s + w0) ** n, dtype=np.complex128)
 
-    rational = ClosedLoop(loop.design, loop.G.rational())
-    top = rolloff_frequency(lambda x: np.abs(rational.loop_gain(x)), models)
-    w = np.concatenate([[0.0], frequency_grid(models, delay=loop.delay, delay_until=top)])
+    w = np.concatenate([[0.0], frequency_grid(models, delay=delay, delay_until=top)])
     values = phi(w)
     for _ in range(MAX_REFINE_ROUNDS):
         steps = np.angle(values[1:] / values[:-1])
@@ -164,8 +196,8 @@ def count_rhp_zeros(loop: ClosedLoop) -> tuple[int, float]:
     if min_abs == 0.0 or not np.all(np.isfinite(values)):
         raise NumericalError("the characteristic function vanishes on the imaginary axis")
     total = float(np.sum(np.angle(values[1:] / values[:-1])))
-    # Beyond the grid, Phi stays within a half-plane around its limit (checked
-    # on a tail grid); the remaining turn is below pi/2, so rounding is exact.
+    # Beyond the grid, Phi stays within a half-plane around its limit (checked on a
+    # tail grid); the remaining turn is below pi/2, so rounding is exact.
     tail = phi(np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 3, 400))
     tail_turn = np.angle(tail / tail[0])
     if np.max(np.abs(tail_turn)) >= np.pi / 2:

@@ -48,6 +48,7 @@ class RohrsResults:
     """Everything computed for Example A: the loop summary and the Fig. 2 curves."""
 
     summary: LoopSummary
+    G: TransferFunction
     omega: np.ndarray
     one_minus_ratio: np.ndarray
     q_mag: np.ndarray
@@ -56,10 +57,6 @@ class RohrsResults:
     @property
     def design(self) -> AODIDesign:
         return self.summary.design
-
-    @property
-    def G(self) -> TransferFunction:
-        return self.summary.G
 
 
 def compute(*, dt: float = DEFAULT_DT, t_final: float = T_FINAL) -> RohrsResults:
@@ -70,7 +67,7 @@ def compute(*, dt: float = DEFAULT_DT, t_final: float = T_FINAL) -> RohrsResults
     omega = np.logspace(-2, 3, 1001)
     ratio = G.freqresp(omega) / design.Gp.freqresp(omega)
     q = design.Q.freqresp(omega)
-    return RohrsResults(summary, omega, np.abs(1 - ratio), np.abs(q), np.abs((1 - ratio) * q))
+    return RohrsResults(summary, G, omega, np.abs(1 - ratio), np.abs(q), np.abs((1 - ratio) * q))
 
 
 def _bound(sm: LoopSummary) -> TrackingBound:
