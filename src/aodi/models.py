@@ -22,6 +22,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import warnings
+
 import control
 import numpy as np
 import scipy.signal
@@ -277,8 +279,14 @@ class TransferFunction:
             )
         if sys.n_states == 0:
             return cls([float(sys.D[0, 0])], [1.0], sys.delay)
-        num, den = scipy.signal.ss2tf(sys.A, sys.B, sys.C, sys.D)
-        return cls(num[0], den, sys.delay)
+        with warnings.catch_warnings():
+            # scipy warns of tiny leading numerator terms; they are removed below
+            warnings.simplefilter("ignore", scipy.signal.BadCoefficients)
+            num, den = scipy.signal.ss2tf(sys.A, sys.B, sys.C, sys.D)
+        r = _relative_degree(sys)
+        n = den.size - 1
+        numerator = num[0][r:] if r <= n else np.zeros(1)
+        return cls(numerator, den, sys.delay)
 
     def pade(self, order: int) -> TransferFunction:
         """Explicit rational approximation: the delay replaced by a Pade approximant.
@@ -308,6 +316,27 @@ class TransferFunction:
 
     def __hash__(self) -> int:
         return hash((self._num.tobytes(), self._den.tobytes(), self._delay))
+
+
+def _relative_degree(sys: StateSpace, rtol: float = 1e-10) -> int:
+    """Relative degree of a SISO realisation from its Markov parameters.
+
+    The first of ``D, C B, C A B, ...`` that is not negligible (relative to
+    ``||C|| ||A||^(k-1) ||B||``) gives it; ``ss2tf`` leaves rounding-level
+    leading numerator terms that would otherwise become spurious huge zeros.
+    """
+    a, b, c = sys.A, sys.B[:, 0], sys.C[0]
+    scale_b, scale_c = float(np.linalg.norm(b)), float(np.linalg.norm(c))
+    if abs(sys.D[0, 0]) > rtol * scale_b * scale_c:
+        return 0
+    norm_a = max(float(np.linalg.norm(a, 2)), 1e-300)
+    v = b.copy()
+    for k in range(1, sys.n_states + 1):
+        markov = float(c @ v)
+        if abs(markov) > rtol * scale_c * float(np.linalg.norm(b)) * norm_a ** (k - 1):
+            return k
+        v = a @ v
+    return sys.n_states + 1  # identically zero
 
 
 def _real_poly(roots: ArrayLike, what: str) -> FloatArray:
