@@ -20,9 +20,8 @@ monic.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import warnings
+from collections.abc import Sequence
 
 import control
 import numpy as np

@@ -1,0 +1,162 @@
+"""The two-cart mass-spring-damper benchmark (paper Sec. IV.B; ``NOTES.md``, Example B).
+
+Carts of masses ``m1``, ``m2``; spring ``k1`` and damper ``b1`` couple them,
+spring ``k2`` and damper ``b2`` tie cart 2 to the wall. States
+``x = [x1, x2, x1', x2']``, output ``y = x2``, control force ``v`` on cart 1,
+disturbance force ``xi`` on cart 2. Newton's law gives::
+
+    m1 x1'' = -k1 (x1 - x2) - b1 (x1' - x2') + v
+    m2 x2'' =  k1 (x1 - x2) + b1 (x1' - x2') - k2 x2 - b2 x2' + xi
+
+The paper stabilises the carts with ``v = K x + u``,
+``K = [-0.6784, 5.761, -1.75, 7.733]``, and the actuator delays the force by
+``tau = 0.05`` s. A physical actuator delays everything it applies, so the
+state feedback acts through the delay too::
+
+    x' = A x + b v(t - tau) + b_xi xi,    v = K x + u
+
+which makes the plant ``u -> y`` a :class:`~aodi.delay.DelayedSystem`
+(not ``G0 exp(-s tau)``).
+
+**Parameters.** The paper prints ``m1 = m2 = 1, k1 = 0.15, k2 = 0.15,
+b1 = b2 = 0.1``, but with ``k2 = 0.15`` neither its open-loop margin
+(largest real part of eig(A) = -0.0369) nor its closed-loop ``G(s)`` can be
+reproduced. With ``k2 = 1.0`` both are, to the printed digits, so
+:data:`NOMINAL` uses ``k2 = 1.0`` (:data:`PRINTED` keeps the printed list for
+the record).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..delay import DelayedSystem
+from ..errors import ModelError
+from ..models import TransferFunction
+from ..statespace import StateSpace
+
+__all__ = [
+    "GAIN",
+    "NOMINAL",
+    "PERTURBED",
+    "PRINTED",
+    "TAU",
+    "CartParameters",
+    "disturbance_path",
+    "matrices",
+    "open_loop_tf",
+    "plant",
+]
+
+#: The paper's stabilising state feedback v = K x + u.
+GAIN = (-0.6784, 5.761, -1.75, 7.733)
+#: Actuator delay (s).
+TAU = 0.05
+
+
+@dataclass(frozen=True)
+class CartParameters:
+    """Masses (kg), springs (N/m) and dampers (N s/m); validated at construction."""
+
+    m1: float
+    m2: float
+    k1: float
+    k2: float
+    b1: float
+    b2: float
+
+    def __post_init__(self) -> None:
+        for name in ("m1", "m2", "k1", "k2", "b1", "b2"):
+            v = getattr(self, name)
+            if not isinstance(v, int | float) or not math.isfinite(v):
+                raise ModelError(f"{name} must be a finite number, got {v!r}")
+        for name in ("m1", "m2"):
+            if getattr(self, name) <= 0:
+                raise ModelError(f"mass {name} must be > 0, got {getattr(self, name)}")
+        for name in ("k1", "k2", "b1", "b2"):
+            if getattr(self, name) < 0:
+                raise ModelError(
+                    f"{name} must be >= 0 (a negative spring or damper is not physical), "
+                    f"got {getattr(self, name)}"
+                )
+
+
+#: The nominal carts: the paper's list with k2 = 1.0 (see the module docstring).
+NOMINAL = CartParameters(m1=1.0, m2=1.0, k1=0.15, k2=1.0, b1=0.1, b2=0.1)
+#: The list as printed in the paper (k2 = 0.15); inconsistent with its own figures.
+PRINTED = CartParameters(m1=1.0, m2=1.0, k1=0.15, k2=0.15, b1=0.1, b2=0.1)
+#: The paper's perturbed carts.
+PERTURBED = CartParameters(m1=1.0, m2=1.0, k1=0.1, k2=0.5, b1=0.2, b2=0.15)
+
+
+def matrices(
+    p: CartParameters,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``(A, b, b_xi, c)`` from Newton's law (see the module docstring)."""
+    m1, m2, k1, k2, b1, b2 = p.m1, p.m2, p.k1, p.k2, p.b1, p.b2
+    A = np.array(
+        [
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+            [-k1 / m1, k1 / m1, -b1 / m1, b1 / m1],
+            [k1 / m2, -(k1 + k2) / m2, b1 / m2, -(b1 + b2) / m2],
+        ]
+    )
+    b = np.array([[0.0], [0.0], [1.0 / m1], [0.0]])
+    b_xi = np.array([[0.0], [0.0], [0.0], [1.0 / m2]])
+    c = np.array([[0.0, 1.0, 0.0, 0.0]])
+    return A, b, b_xi, c
+
+
+def open_loop_tf(p: CartParameters) -> TransferFunction:
+    """``F(s)``: force ``v`` to position ``x2`` without state feedback (Fig. 5)."""
+    A, b, _, c = matrices(p)
+    return TransferFunction.from_ss(StateSpace(A, b, c, [[0.0]]))
+
+
+def _plant(
+    p: CartParameters, input_matrix: str, gain: tuple[float, ...], tau: float
+) -> TransferFunction | DelayedSystem:
+    A, b, b_xi, c = matrices(p)
+    k = np.asarray(gain, dtype=np.float64).reshape(1, 4)
+    b_in = b if input_matrix == "u" else b_xi
+    if tau == 0.0:
+        return TransferFunction.from_ss(StateSpace(A + b @ k, b_in, c, [[0.0]]))
+    # H: inputs [w, v_del], outputs [y, v]; w = u enters v = K x + u, w = xi enters the carts
+    if input_matrix == "u":
+        B = np.hstack([np.zeros((4, 1)), b])
+        D = [[0.0, 0.0], [1.0, 0.0]]
+    else:
+        B = np.hstack([b_xi, b])
+        D = [[0.0, 0.0], [0.0, 0.0]]
+    H = StateSpace(A, B, np.vstack([c, k]), D)
+    return DelayedSystem(H, tau)
+
+
+def plant(
+    p: CartParameters = NOMINAL, *, gain: tuple[float, ...] = GAIN, tau: float = TAU
+) -> TransferFunction | DelayedSystem:
+    """``G``: from ``u`` to ``y`` with the state feedback acting through the delayed actuator.
+
+    ``tau = 0`` gives the rational ``G(s) = c (sI - A - b K)^-1 b``.
+    """
+    if tau < 0 or not math.isfinite(tau):
+        raise ModelError(f"the actuator delay must be finite and >= 0, got {tau}")
+    return _plant(p, "u", gain, float(tau))
+
+
+def disturbance_path(
+    p: CartParameters = NOMINAL, *, gain: tuple[float, ...] = GAIN, tau: float = TAU
+) -> TransferFunction | DelayedSystem:
+    """From the disturbance force ``xi`` on cart 2 to ``y``, with the delayed state feedback.
+
+    By linearity the loop sees ``d = (this) xi`` as the output disturbance of
+    ``y = G u + d``.
+    """
+    if tau < 0 or not math.isfinite(tau):
+        raise ModelError(f"the actuator delay must be finite and >= 0, got {tau}")
+    return _plant(p, "xi", gain, float(tau))
