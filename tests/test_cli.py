@@ -133,7 +133,9 @@ def test_reproduce_rohrs_writes_everything(tmp_path, capsys):
     assert "claims:" in capsys.readouterr().out
 
 
-def test_reproduce_all_uses_one_folder_per_example(tmp_path, capsys):
+def test_reproduce_all_uses_one_folder_per_example(tmp_path, capsys, monkeypatch):
+    # the layout is what is tested; the two-cart run itself is tested in its own module
+    monkeypatch.setattr("aodi.cli.example_names", lambda: ["rohrs"])
     assert main(["reproduce", "all", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "rohrs" / "metrics.json").is_file()
 

@@ -1,7 +1,8 @@
 """The ``aodi`` command line.
 
 ``aodi reproduce NAME|all --out DIR`` reproduces the paper's examples;
-``aodi analyze CONFIG.toml`` checks a user's own plant. Bad input (a
+``aodi analyze CONFIG.toml`` checks a user's own plant; ``aodi tune
+CONFIG.toml`` chooses the filter for a set of plants. Bad input (a
 malformed file, a violated assumption, a bad option) gives one line on
 stderr and exit code 2, never a traceback.
 """
@@ -18,12 +19,13 @@ from typing import Any, NoReturn
 from tqdm import tqdm
 
 from . import __version__
+from .config import TUNE_FORMAT, load_config, load_tune_config
 from .config import __doc__ as CONFIG_DOC
-from .config import load_config
 from .errors import AodiError
 from .examples import example_names, reproduce
 from .reporting import to_jsonable, write_json
 from .summary import LoopSummary, summarize, summary_json
+from .tuning import tune
 
 __all__ = ["main"]
 
@@ -76,7 +78,68 @@ def _build_parser() -> argparse.ArgumentParser:
     ana.add_argument(
         "--json", action="store_true", help="print the JSON on stdout instead of the verdicts"
     )
+    tun = sub.add_parser(
+        "tune",
+        help="choose the filter eps (and N) for a set of plants",
+        description="Widest filter bandwidth such that every plant of the set keeps a stable "
+        "loop with the required margin (delay margin or distance from -1). Prints the "
+        "choice and writes it as JSON.",
+        epilog=TUNE_FORMAT,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    tun.add_argument("config", type=Path, help="TOML tuning file")
+    tun.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help="JSON file to write (default: CONFIG with the suffix .tune.json)",
+    )
+    tun.add_argument("--json", action="store_true", help="print the JSON on stdout")
     return parser
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    cfg = load_tune_config(args.config)
+    opt = cfg.tune
+    res = tune(
+        cfg.primary.build(),
+        cfg.plant_models(),
+        orders=opt.orders,
+        margin=opt.margin,
+        required=opt.required,
+        eps_range=(opt.eps_min, opt.eps_max),
+        points=opt.points,
+        progress=sys.stderr.isatty(),
+    )
+    names = [p.name or f"plant {i + 1}" for i, p in enumerate(cfg.plants)]
+    unit = " s" if res.margin_kind == "delay" else ""
+    data = {
+        "config": str(args.config),
+        "eps": res.eps,
+        "N": res.N,
+        "bandwidth": res.bandwidth,
+        "stable_all": res.stable_all,
+        "margin": res.margin_kind,
+        "required_margin": res.required_margin,
+        "plants": [
+            {"name": n, "stable": c.stable, "margin": c.margin}
+            for n, c in zip(names, res.checks, strict=True)
+        ],
+    }
+    output = args.output or args.config.with_suffix(".tune.json")
+    write_json(output, data)
+    if args.json:
+        print(json.dumps(to_jsonable(data), indent=2, allow_nan=False))
+    else:
+        print(
+            f"eps = {res.eps:.6g}, N = {res.N} (bandwidth {res.bandwidth:.4g} rad/s); every "
+            f"plant stable with {res.margin_kind} margin >= {res.required_margin:g}{unit}"
+        )
+        for n, c in zip(names, res.checks, strict=True):
+            print(f"  {n}: stable, {res.margin_kind} margin {c.margin:.4g}{unit}")
+        print(f"wrote {output}")
+    return 0
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -158,6 +221,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "reproduce":
             return _cmd_reproduce(args)
+        if args.command == "tune":
+            return _cmd_tune(args)
         return _cmd_analyze(args)
     except AodiError as exc:
         print("aodi: error: " + " ".join(str(exc).split()), file=sys.stderr)

@@ -22,21 +22,66 @@ Format (every table and key is listed; unknown keys are errors)::
 
 Instead of ``num``/``den`` a model may be given as ``zeros``, ``poles`` and
 ``gain`` (``gain * prod(s - z) / prod(s - p)``; complex roots as
-``[re, im]`` pairs).
+``[re, im]`` pairs). A plant with a delayed actuator inside a state feedback
+(``x' = A x + b v(t - delay)``, ``y = c x``, ``v = K x + u``) is given as::
+
+    [plant]
+    delay = 0.05
+    [plant.state_feedback]
+    A = [[0, 0, 1, 0], [0, 0, 0, 1], [-0.15, 0.15, -0.1, 0.1], [0.15, -1.15, 0.1, -0.2]]
+    b = [0, 0, 1, 0]
+    c = [0, 1, 0, 0]
+    K = [-0.6784, 5.761, -1.75, 7.733]
 """
 
 from __future__ import annotations
 
+import math
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .controller import AODIDesign
-from .errors import AodiError, ConfigError
+from .delay import DelayedSystem
+from .errors import AodiError, ConfigError, ModelError
+from .loop import Plant
 from .models import TransferFunction
 from .signals import DEFAULT_DT
+from .statespace import StateSpace
+
+#: The file format of ``aodi tune``.
+TUNE_FORMAT = """File format (TOML; unknown keys are errors):
+
+    [primary]                 # Gp, as in 'aodi analyze'
+    num = [0.1089]
+    den = [1.0, 0.869, 0.3558, 0.04784]
+
+    [[plants]]                # one table per plant of the set
+    name = "nominal"          # optional
+    delay = 0.05              # exact; on the input, or on the actuator for state_feedback
+    num = [0.1, 0.15]         # a transfer function (or zeros/poles/gain) ...
+    den = [1.0, 2.05, 1.565, 0.527, 0.066]
+
+    [[plants]]
+    name = "perturbed"
+    delay = 0.05
+    [plants.state_feedback]   # ... or a delayed actuator inside a state feedback
+    A = [[0, 0, 1, 0], [0, 0, 0, 1], [-0.1, 0.1, -0.2, 0.2], [0.1, -0.6, 0.2, -0.35]]
+    b = [0, 0, 1, 0]
+    c = [0, 1, 0, 0]
+    K = [-0.6784, 5.761, -1.75, 7.733]
+
+    [tune]                    # all optional
+    margin = "delay"          # "delay" (s of extra delay) or "modulus" (min |1 + L|)
+    required = 0.02
+    orders = [3, 4]           # filter orders N to try; default: the relative degree of Gp
+    eps_min = 0.001
+    eps_max = 10.0
+    points = 40               # log-spaced eps scanned before bisection
+"""
 
 __all__ = ["AnalysisConfig", "load_config"]
 
@@ -58,8 +103,19 @@ class ModelSpec(_Strict):
 
     @model_validator(mode="after")
     def _one_form(self) -> ModelSpec:
+        self._check_forms()
+        return self
+
+    def _check_forms(self, other: bool = False) -> None:
+        """Exactly one way of giving the model; *other* says another form was used."""
         coeff = self.num is not None or self.den is not None
         zpk = self.zeros is not None or self.poles is not None or self.gain is not None
+        if other and (coeff or zpk):
+            raise ValueError(
+                "give the plant one way only: num/den, zeros/poles/gain or state_feedback"
+            )
+        if other:
+            return
         if coeff and zpk:
             raise ValueError("give either num/den or zeros/poles/gain, not both")
         if coeff and (self.num is None or self.den is None):
@@ -68,7 +124,6 @@ class ModelSpec(_Strict):
             raise ValueError("give poles and gain (zeros default to none)")
         if not coeff and not zpk:
             raise ValueError("give num and den (or zeros, poles and gain)")
-        return self
 
     def build(self, delay: float = 0.0) -> TransferFunction:
         if self.num is not None and self.den is not None:
@@ -83,10 +138,52 @@ def _root(value: float | list[float]) -> complex:
     return complex(value) if isinstance(value, float | int) else complex(value[0], value[1])
 
 
+class StateFeedbackSpec(_Strict):
+    """``x' = A x + b v(t - delay)``, ``y = c x``, ``v = K x + u``: a delayed actuator."""
+
+    A: list[list[float]]
+    b: list[float]
+    c: list[float]
+    K: list[float]
+
+    @model_validator(mode="after")
+    def _shapes(self) -> StateFeedbackSpec:
+        n = len(self.A)
+        if n == 0 or any(len(row) != n for row in self.A):
+            raise ValueError("A must be a square, non-empty matrix")
+        for name in ("b", "c", "K"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"{name} must have {n} entries, like A's size")
+        return self
+
+
 class PlantSpec(ModelSpec):
-    """The true (or assumed) plant, with an optional exact input delay."""
+    """The true (or assumed) plant, with an optional exact delay.
+
+    A transfer function takes the delay at its input; a ``state_feedback``
+    plant takes it on the actuator, inside the state feedback.
+    """
 
     delay: float = 0.0
+    state_feedback: StateFeedbackSpec | None = None
+    name: str | None = None
+
+    def _check_forms(self, other: bool = False) -> None:
+        super()._check_forms(other=self.state_feedback is not None)
+
+    def build_plant(self) -> Plant:
+        sf = self.state_feedback
+        if sf is None:
+            return self.build(self.delay)
+        if not (math.isfinite(self.delay) and self.delay >= 0):
+            raise ModelError(f"delay must be finite and >= 0, got {self.delay}")
+        A = np.asarray(sf.A, dtype=np.float64)
+        b = np.asarray(sf.b, dtype=np.float64).reshape(-1, 1)
+        c = np.asarray(sf.c, dtype=np.float64).reshape(1, -1)
+        K = np.asarray(sf.K, dtype=np.float64).reshape(1, -1)
+        if self.delay == 0.0:
+            return TransferFunction.from_ss(StateSpace(A + b @ K, b, c, [[0.0]]))
+        return DelayedSystem.delayed_state_feedback(A, b, c, K, self.delay)
 
 
 class FilterSpec(_Strict):
@@ -112,11 +209,33 @@ class AnalysisConfig(_Strict):
     filter: FilterSpec
     simulation: SimulationSpec = SimulationSpec()
 
-    def plant_model(self) -> TransferFunction:
-        return self.plant.build(self.plant.delay)
+    def plant_model(self) -> Plant:
+        return self.plant.build_plant()
 
     def design(self) -> AODIDesign:
         return AODIDesign.from_eps(self.primary.build(), self.filter.eps, self.filter.N)
+
+
+class TuneSpec(_Strict):
+    """Options of ``aodi tune`` (see :func:`aodi.tuning.tune`)."""
+
+    margin: Literal["delay", "modulus"] = "delay"
+    required: float = Field(default=0.02, ge=0.0, allow_inf_nan=False)
+    orders: list[Annotated[int, Field(ge=1)]] | None = None
+    eps_min: float = Field(default=1e-3, gt=0.0, allow_inf_nan=False)
+    eps_max: float = Field(default=10.0, gt=0.0, allow_inf_nan=False)
+    points: int = Field(default=40, ge=2, le=1000)
+
+
+class TuneConfig(_Strict):
+    """The file read by ``aodi tune``: a primary model, a set of plants, options."""
+
+    primary: ModelSpec
+    plants: list[PlantSpec] = Field(min_length=1)
+    tune: TuneSpec = TuneSpec()
+
+    def plant_models(self) -> list[Plant]:
+        return [p.build_plant() for p in self.plants]
 
 
 def _flatten(exc: ValidationError) -> str:
@@ -142,8 +261,32 @@ def parse_config(data: dict[str, Any], source: str = "config") -> AnalysisConfig
     return cfg
 
 
+def parse_tune_config(data: dict[str, Any], source: str = "config") -> TuneConfig:
+    """Validate a parsed ``aodi tune`` document; raise ConfigError with one line on failure."""
+    try:
+        cfg = TuneConfig.model_validate(data)
+        cfg.primary.build()
+        cfg.plant_models()
+        if cfg.tune.eps_min >= cfg.tune.eps_max:
+            raise ConfigError("tune.eps_min must be below tune.eps_max")
+    except ValidationError as exc:
+        raise ConfigError(f"{source}: {_flatten(exc)}") from None
+    except AodiError as exc:
+        raise ConfigError(f"{source}: {exc}") from exc
+    return cfg
+
+
 def load_config(path: str | Path) -> AnalysisConfig:
     """Read and validate an analysis file (see the module docstring for the format)."""
+    return parse_config(_read_toml(path), str(path))
+
+
+def load_tune_config(path: str | Path) -> TuneConfig:
+    """Read and validate an ``aodi tune`` file (see :data:`TUNE_FORMAT`)."""
+    return parse_tune_config(_read_toml(path), str(path))
+
+
+def _read_toml(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     if not p.is_file():
         raise ConfigError(f"{p}: no such file; give the path of a TOML analysis file")
@@ -153,4 +296,4 @@ def load_config(path: str | Path) -> AnalysisConfig:
         raise ConfigError(f"{p}: malformed TOML: {exc}") from None
     except UnicodeDecodeError:
         raise ConfigError(f"{p}: not a text file") from None
-    return parse_config(data, str(p))
+    return data

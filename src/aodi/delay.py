@@ -93,6 +93,38 @@ class DelayedSystem:
         )
         return cls(H, G.delay)
 
+    @classmethod
+    def delayed_state_feedback(
+        cls,
+        A: ArrayLike,
+        b: ArrayLike,
+        c: ArrayLike,
+        K: ArrayLike,
+        tau: float,
+        *,
+        disturbance: ArrayLike | None = None,
+    ) -> DelayedSystem:
+        """A plant whose actuator delays the force ``v = K x + u`` by *tau*.
+
+        ``x' = A x + b v(t - tau) [+ b_d w]``, ``y = c x``: the state feedback
+        acts through the delayed actuator, as a physical one does. Inputs
+        ``[u]``, or ``[u, w]`` with a load disturbance ``w`` entering through
+        *disturbance*. With ``tau = 0`` use ``A + b K`` instead.
+        """
+        a = np.atleast_2d(np.asarray(A, dtype=np.float64))
+        n = a.shape[0]
+        bb = np.asarray(b, dtype=np.float64).reshape(n, 1)
+        cc = np.asarray(c, dtype=np.float64).reshape(1, n)
+        kk = np.asarray(K, dtype=np.float64).reshape(1, n)
+        if disturbance is None:
+            B = np.hstack([np.zeros((n, 1)), bb])
+            D = [[0.0, 0.0], [1.0, 0.0]]  # y = c x; v = K x + u
+        else:
+            bd = np.asarray(disturbance, dtype=np.float64).reshape(n, 1)
+            B = np.hstack([np.zeros((n, 1)), bd, bb])
+            D = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+        return cls(StateSpace(a, B, np.vstack([cc, kk]), D), tau)
+
     # -- shape ------------------------------------------------------------------
     @property
     def delay(self) -> float:

@@ -39,21 +39,29 @@ from .statespace import StateSpace, append, close_loop
 
 __all__ = ["INPUTS", "OUTPUTS", "ClosedLoop", "Plant", "plant_response"]
 
-#: A true plant: rational with an input delay, or with a delay inside.
-Plant = TransferFunction | DelayedSystem
+#: A true plant: rational with an input delay, or a (delayed) state-space model whose
+#: first input is ``u``, its only output ``y``, and any further inputs load disturbances.
+Plant = TransferFunction | StateSpace | DelayedSystem
 
 
 def plant_response(G: Plant, omega: ArrayLike) -> NDArray[np.complex128]:
-    """``G(j omega)`` of a SISO plant, delay exact."""
+    """``G(j omega)`` from ``u`` to ``y``, delay exact."""
     if isinstance(G, TransferFunction):
         return G.freqresp(omega)
     return np.asarray(G.freqresp(omega)[..., 0, 0], dtype=np.complex128)
 
 
 def _plant_parts(G: Plant) -> tuple[StateSpace, int]:
-    """The plant's rational part (inputs ``[u, z_del]``, outputs ``[y, z]``) and ``k``."""
+    """Rational part (inputs ``[u, loads, z_del]``, outputs ``[y, z]``) and delay width ``k``."""
     if isinstance(G, DelayedSystem):
         return G.H, G.n_delay
+    if isinstance(G, StateSpace):
+        if G.delay:
+            raise ModelError(
+                "a StateSpace plant with an input delay is ambiguous here; use a "
+                "TransferFunction with a delay or a DelayedSystem"
+            )
+        return G, 0
     if G.delay:
         ds = DelayedSystem.from_tf(G)
         return ds.H, ds.n_delay
@@ -89,13 +97,15 @@ class ClosedLoop:
     def __post_init__(self) -> None:
         if not isinstance(self.design, AODIDesign):
             raise ModelError("design must be an AODIDesign")
-        if not isinstance(self.G, TransferFunction | DelayedSystem):
-            raise ModelError("G must be an aodi TransferFunction or DelayedSystem")
-        if isinstance(self.G, DelayedSystem) and (self.G.n_inputs, self.G.n_outputs) != (1, 1):
-            raise ModelError(
-                f"the plant must be SISO (u -> y); this DelayedSystem has {self.G.n_inputs} "
-                f"inputs and {self.G.n_outputs} outputs"
-            )
+        if not isinstance(self.G, TransferFunction | StateSpace | DelayedSystem):
+            raise ModelError("G must be an aodi TransferFunction, StateSpace or DelayedSystem")
+        if not isinstance(self.G, TransferFunction) and self.G.n_outputs != 1:
+            raise ModelError(f"the plant must have one output y; this one has {self.G.n_outputs}")
+
+    @property
+    def n_loads(self) -> int:
+        """Load-disturbance inputs of the plant besides ``u`` (its inputs 2, 3, ...)."""
+        return 0 if isinstance(self.G, TransferFunction) else self.G.n_inputs - 1
 
     @property
     def delay(self) -> float:
@@ -139,24 +149,25 @@ class ClosedLoop:
     def open_state_space(self) -> StateSpace:
         """The loop's rational part, cut at the plant's delay channel.
 
-        Inputs ``[r, d, z_del...]``, outputs ``[e, u, y, d_l_hat, z...]`` where
+        Inputs ``[r, d, loads..., z_del...]``, outputs ``[e, u, y, d_l_hat, z...]`` where
         ``z_del(t) = z(t - tau)`` closes the loop (for an input delay ``z = u``).
         For a delay-free plant there is no channel and this is the closed loop.
         States: controller (observer form), then plant.
         """
         k_obs = self.design.observer_ss  # in [r, y], out [u, d_l_hat]
-        hp, k = _plant_parts(self.G)  # in [u, z_del], out [y0, z]
-        blocks = append(k_obs, hp)  # in [r_k, y_k, u_p, z_del], out [u, dl, y0, z]
-        nin, nout = 3 + k, 3 + k
+        hp, k = _plant_parts(self.G)  # in [u, loads, z_del], out [y0, z]
+        n_l = self.n_loads
+        blocks = append(k_obs, hp)  # in [r_k, y_k, u_p, loads, z_del], out [u, dl, y0, z]
+        nin, nout, next_ = 3 + n_l + k, 3 + k, 2 + n_l + k
         M = np.zeros((nin, nout))
         M[1, 2] = 1.0  # y_k = y0 (+ d)
         M[2, 0] = 1.0  # u_p = u
-        N = np.zeros((nin, 2 + k))
+        N = np.zeros((nin, next_))
         N[0, 0] = 1.0  # r_k = r
         N[1, 1] = 1.0  # y_k = y0 + d
-        N[3:, 2:] = np.eye(k)  # z_del external
+        N[3:, 2:] = np.eye(n_l + k)  # loads and z_del are external
         sel = np.zeros((4 + k, nout))
-        ff = np.zeros((4 + k, 2 + k))
+        ff = np.zeros((4 + k, next_))
         sel[0, 2], ff[0, 0], ff[0, 1] = -1.0, 1.0, -1.0  # e = r - y0 - d
         sel[1, 0] = 1.0  # u
         sel[2, 2], ff[2, 1] = 1.0, 1.0  # y = y0 + d
@@ -166,7 +177,7 @@ class ClosedLoop:
 
     @cached_property
     def system(self) -> StateSpace | DelayedSystem:
-        """The exact loop: inputs ``[r, d]``, outputs ``[e, u, y, d_l_hat]``.
+        """The exact loop: inputs ``[r, d, loads...]``, outputs ``[e, u, y, d_l_hat]``.
 
         A :class:`StateSpace` for a delay-free plant, else a
         :class:`~aodi.delay.DelayedSystem` (rational part

@@ -78,6 +78,21 @@ def plot_tracking(
         bottom.set_ylabel("e = r - y")
         bottom.set_xlabel("t (s)")
         bottom.grid(True, alpha=0.3)
+        if res.diverged:
+            # keep the reference readable; the growth is stated, not drawn to scale
+            span = 3.0 * max(1e-12, float(np.max(np.abs(res.r))))
+            top.set_ylim(-span, span)
+            bottom.set_ylim(-span, span)
+            for ax in (top, bottom):
+                ax.axvline(res.t[-1], color="tab:red", linestyle=":", linewidth=1.0)
+            bottom.annotate(
+                f"diverged at t = {res.t[-1]:.2f} s",
+                xy=(0.03, 0.92),
+                xycoords="axes fraction",
+                fontsize=9,
+                color="tab:red",
+                va="top",
+            )
     if title:
         fig.suptitle(title)
     return fig

@@ -249,13 +249,15 @@ def simulate(
     r: SignalLike,
     d: SignalLike = None,
     *,
+    load: SignalLike | list[SignalLike] = None,
     divergence_limit: float = 1e8,
 ) -> SimulationResult:
     """Simulate *loop* on the uniform grid *t* for reference *r* and output disturbance *d*.
 
     *r* and *d* are arrays of samples, constants, or functions of ``t``
-    (``None`` means zero). See the module docstring for the method and its
-    accuracy.
+    (``None`` means zero). *load* drives the plant's load-disturbance inputs
+    (a state-space plant's inputs after ``u``): one signal, or a list with one
+    per load. See the module docstring for the method and its accuracy.
 
     >>> from aodi.models import TransferFunction
     >>> from aodi.controller import AODIDesign
@@ -269,10 +271,22 @@ def simulate(
     tt, dt = _check_grid(t)
     rs = _sample(r, tt, "r")
     ds = _sample(d, tt, "d")
+    loads = [] if load is None else list(load) if isinstance(load, list) else [load]
+    if loads and len(loads) != loop.n_loads:
+        raise SignalError(
+            f"the plant has {loop.n_loads} load input(s) but {len(loads)} load signal(s) were given"
+        )
+    ls = [_sample(sig, tt, f"load {i + 1}") for i, sig in enumerate(loads)]
+    ls += [np.zeros_like(tt)] * (loop.n_loads - len(ls))
     _delay_steps(loop.delay, dt)  # a clear error before any work
     with np.errstate(over="ignore", invalid="ignore"):
-        out = _run(loop.system, dt, np.column_stack([rs, ds]))
-    limit = divergence_limit * max(1.0, float(np.max(np.abs(rs))), float(np.max(np.abs(ds))))
+        out = _run(loop.system, dt, np.column_stack([rs, ds, *ls]))
+    limit = divergence_limit * max(
+        1.0,
+        float(np.max(np.abs(rs))),
+        float(np.max(np.abs(ds))),
+        *(float(np.max(np.abs(x))) for x in ls),
+    )
     bad = np.flatnonzero(~np.isfinite(out).all(axis=1) | (np.abs(out).max(axis=1) > limit))
     diverged = bad.size > 0
     keep = slice(0, int(bad[0]) if diverged else tt.size)

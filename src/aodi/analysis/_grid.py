@@ -20,8 +20,9 @@ from numpy.typing import NDArray
 
 from ..delay import DelayedSystem
 from ..models import TransferFunction
+from ..statespace import StateSpace
 
-Model = TransferFunction | DelayedSystem
+Model = TransferFunction | StateSpace | DelayedSystem
 
 #: Upper bound on the number of linear points added to resolve a delay.
 MAX_DELAY_POINTS = 400_000
@@ -38,7 +39,8 @@ def characteristic_frequencies(models: Iterable[Model]) -> NDArray[np.float64]:
         if isinstance(m, DelayedSystem):
             values.extend(float(v) for v in m.corner_frequencies() if np.isfinite(v))
             continue
-        for r in np.concatenate([m.poles(), m.zeros()]):
+        roots = m.poles() if isinstance(m, StateSpace) else np.concatenate([m.poles(), m.zeros()])
+        for r in roots:
             for v in (abs(r), abs(r.imag)):
                 if v > 0 and np.isfinite(v):
                     values.append(float(v))

@@ -39,6 +39,7 @@ from ..delay import DelayedSystem
 from ..errors import NumericalError
 from ..loop import ClosedLoop, Plant
 from ..models import TransferFunction
+from ..statespace import StateSpace
 from ._grid import Model, frequency_grid, frequency_span, rolloff_frequency
 
 __all__ = ["StabilityVerdict", "closed_loop_stability", "count_rhp_zeros", "plant_is_stable"]
@@ -47,6 +48,11 @@ __all__ = ["StabilityVerdict", "closed_loop_stability", "count_rhp_zeros", "plan
 MAX_PHASE_STEP = np.pi / 8
 #: Bisection depth limit when refining the phase.
 MAX_REFINE_ROUNDS = 40
+#: The delay is resolved on a linear grid up to ten times the frequency where the gain
+#: around the delay, |H_zz|, falls below this. Above it the delayed term changes the
+#: phase of Phi by at most asin(0.1) = 0.1 rad and cannot encircle the origin, so the
+#: logarithmic grid and the pi/8 bisection rule suffice there.
+DELAY_GRID_LEVEL = 0.1
 
 
 @dataclass(frozen=True)
@@ -133,6 +139,8 @@ def plant_is_stable(G: Plant) -> bool:
     """
     if isinstance(G, TransferFunction):
         return G.rational().is_stable
+    if isinstance(G, StateSpace):
+        return G.is_stable
     if G.is_neutral and G.neutral_radius >= 1.0:
         return False
     return count_rhp_zeros(G)[0] == 0
@@ -165,7 +173,7 @@ def count_rhp_zeros(system: ClosedLoop | DelayedSystem) -> tuple[int, float]:
         chi = system.characteristic
     if isinstance(sys, DelayedSystem):
         n, delay = sys.H.n_states, sys.tau
-        top = rolloff_frequency(_delay_channel_gain(sys), models)
+        top = rolloff_frequency(_delay_channel_gain(sys), models, level=DELAY_GRID_LEVEL)
     else:
         n, delay, top = sys.n_states, 0.0, None
     lo, hi = frequency_span(models)

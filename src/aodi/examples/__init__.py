@@ -8,13 +8,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from . import rohrs
+from . import rohrs, two_cart
 
 EXAMPLES: dict[str, Callable[..., dict[str, Any]]] = {
     "rohrs": rohrs.reproduce,
+    "two-cart": two_cart.reproduce,
 }
 
-__all__ = ["EXAMPLES", "rohrs"]
+__all__ = ["EXAMPLES", "rohrs", "two_cart"]
 
 
 def example_names() -> list[str]:

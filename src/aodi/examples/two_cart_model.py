@@ -118,45 +118,45 @@ def open_loop_tf(p: CartParameters) -> TransferFunction:
     return TransferFunction.from_ss(StateSpace(A, b, c, [[0.0]]))
 
 
-def _plant(
-    p: CartParameters, input_matrix: str, gain: tuple[float, ...], tau: float
-) -> TransferFunction | DelayedSystem:
-    A, b, b_xi, c = matrices(p)
-    k = np.asarray(gain, dtype=np.float64).reshape(1, 4)
-    b_in = b if input_matrix == "u" else b_xi
-    if tau == 0.0:
-        return TransferFunction.from_ss(StateSpace(A + b @ k, b_in, c, [[0.0]]))
-    # H: inputs [w, v_del], outputs [y, v]; w = u enters v = K x + u, w = xi enters the carts
-    if input_matrix == "u":
-        B = np.hstack([np.zeros((4, 1)), b])
-        D = [[0.0, 0.0], [1.0, 0.0]]
-    else:
-        B = np.hstack([b_xi, b])
-        D = [[0.0, 0.0], [0.0, 0.0]]
-    H = StateSpace(A, B, np.vstack([c, k]), D)
-    return DelayedSystem(H, tau)
-
-
 def plant(
-    p: CartParameters = NOMINAL, *, gain: tuple[float, ...] = GAIN, tau: float = TAU
-) -> TransferFunction | DelayedSystem:
+    p: CartParameters = NOMINAL,
+    *,
+    gain: tuple[float, ...] = GAIN,
+    tau: float = TAU,
+    with_load: bool = False,
+) -> TransferFunction | StateSpace | DelayedSystem:
     """``G``: from ``u`` to ``y`` with the state feedback acting through the delayed actuator.
 
-    ``tau = 0`` gives the rational ``G(s) = c (sI - A - b K)^-1 b``.
+    ``tau = 0`` gives the rational ``G(s) = c (sI - A - b K)^-1 b``. With
+    *with_load* the plant has a second input, the disturbance force ``xi`` on
+    cart 2 (a :class:`StateSpace` when ``tau = 0``), for simulations that
+    inject it where it acts.
     """
     if tau < 0 or not math.isfinite(tau):
         raise ModelError(f"the actuator delay must be finite and >= 0, got {tau}")
-    return _plant(p, "u", gain, float(tau))
+    A, b, b_xi, c = matrices(p)
+    k = np.asarray(gain, dtype=np.float64).reshape(1, 4)
+    if tau == 0.0:
+        if with_load:
+            return StateSpace(A + b @ k, np.hstack([b, b_xi]), c, [[0.0, 0.0]])
+        return TransferFunction.from_ss(StateSpace(A + b @ k, b, c, [[0.0]]))
+    return DelayedSystem.delayed_state_feedback(
+        A, b, c, k, float(tau), disturbance=b_xi if with_load else None
+    )
 
 
 def disturbance_path(
     p: CartParameters = NOMINAL, *, gain: tuple[float, ...] = GAIN, tau: float = TAU
-) -> TransferFunction | DelayedSystem:
-    """From the disturbance force ``xi`` on cart 2 to ``y``, with the delayed state feedback.
+) -> StateSpace | DelayedSystem:
+    """From the disturbance force ``xi`` on cart 2 to ``y`` with ``u = 0``.
 
-    By linearity the loop sees ``d = (this) xi`` as the output disturbance of
-    ``y = G u + d``.
+    The output disturbance ``d`` of ``y = G u + d`` is this system driven by
+    ``xi``. (Simulate a loop by injecting ``xi`` as a load, ``plant(...,
+    with_load=True)``: for an unstable ``G`` this ``d`` grows without bound.)
     """
-    if tau < 0 or not math.isfinite(tau):
-        raise ModelError(f"the actuator delay must be finite and >= 0, got {tau}")
-    return _plant(p, "xi", gain, float(tau))
+    G = plant(p, gain=gain, tau=tau, with_load=True)
+    if isinstance(G, StateSpace):
+        return G.select([0], [1])
+    assert isinstance(G, DelayedSystem)  # with_load never gives a TransferFunction
+    H = G.H  # inputs [u, xi, v_del], outputs [y, v]
+    return DelayedSystem(H.select([0, 1], [1, 2]), G.tau)

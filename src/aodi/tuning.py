@@ -1,0 +1,163 @@
+"""Choosing the filter ``Q = 1/(eps s + 1)^N`` for a set of plants (the paper's Remark 5).
+
+Remark 5 says that once ``Gp`` is fixed, ``eps`` "can be adjusted to get good
+tracking". :func:`tune` makes that a stated optimisation:
+
+* **objective**: the largest tracking bandwidth, the -3 dB frequency of ``Q``,
+  ``w_b = sqrt(2^(1/N) - 1) / eps`` (so, for a given ``N``, the smallest ``eps``);
+* **constraint**: every plant of the set gives a stable loop (Theorem 1, exact,
+  delay included) with a stated margin, either a delay margin
+  (``margin="delay"``, seconds of extra input delay) or a modulus margin
+  (``margin="modulus"``: ``min_w |1 + L(jw)| = 1 / sup_w |P(jw)|``, the
+  distance of the Nyquist curve from -1).
+
+The feasible set need not be an interval (an unstable plant may be
+stabilised only for ``eps`` in a window), so ``eps`` is scanned on a
+logarithmic grid over ``eps_range`` and the smallest feasible grid point is
+refined against its infeasible neighbour by bisection to relative width
+``rtol``. The result is the smallest feasible ``eps`` of the scan's
+resolution, not a proof that no smaller isolated feasible ``eps`` exists.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from tqdm import tqdm
+
+from .analysis import closed_loop_stability, peak_magnitude, stability_margins
+from .analysis._grid import frequency_grid, rolloff_frequency
+from .controller import AODIDesign, lowpass, minimum_filter_order
+from .errors import AssumptionError, ModelError
+from .loop import ClosedLoop, Plant
+from .models import TransferFunction
+
+__all__ = ["PlantCheck", "TuneResult", "check_plants", "filter_bandwidth", "tune"]
+
+MarginKind = Literal["delay", "modulus"]
+
+
+def filter_bandwidth(eps: float, order: int) -> float:
+    """-3 dB frequency of ``1/(eps s + 1)^N``: ``sqrt(2^(1/N) - 1) / eps``."""
+    return math.sqrt(2.0 ** (1.0 / order) - 1.0) / eps
+
+
+@dataclass(frozen=True)
+class PlantCheck:
+    """One plant's verdict for a candidate filter."""
+
+    stable: bool
+    margin: float  # 0 where the loop is unstable
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """The chosen filter and every plant's verdict with it."""
+
+    eps: float
+    N: int
+    bandwidth: float
+    margin_kind: MarginKind
+    required_margin: float
+    checks: tuple[PlantCheck, ...]
+
+    @property
+    def stable_all(self) -> bool:
+        return all(c.stable for c in self.checks)
+
+    @property
+    def worst_margin(self) -> float:
+        return min(c.margin for c in self.checks)
+
+
+def _modulus_margin(loop: ClosedLoop) -> float:
+    """``1 / sup |P|``; above where ``|L| < 1e-3`` the delay moves ``|P|`` by under 1e-3."""
+    models = [loop.design.Gp, loop.design.Q, loop.G]
+    top = rolloff_frequency(lambda w: np.abs(loop.loop_gain(w)), models, level=1e-3)
+    grid = frequency_grid(models, delay=loop.delay, delay_until=top)
+    return 1.0 / peak_magnitude(loop.sensitivity, grid).peak
+
+
+def check_plants(
+    design: AODIDesign, plants: Sequence[Plant], margin: MarginKind = "delay"
+) -> tuple[PlantCheck, ...]:
+    """Stability (exact) and the chosen margin of *design* around each plant."""
+    out = []
+    for G in plants:
+        loop = ClosedLoop(design, G)
+        if not closed_loop_stability(loop).stable:
+            out.append(PlantCheck(False, 0.0))
+            continue
+        m = stability_margins(loop).delay_margin if margin == "delay" else _modulus_margin(loop)
+        out.append(PlantCheck(True, float(m)))
+    return tuple(out)
+
+
+def tune(
+    Gp: TransferFunction,
+    plants: Sequence[Plant],
+    *,
+    orders: Sequence[int] | None = None,
+    margin: MarginKind = "delay",
+    required: float = 0.02,
+    eps_range: tuple[float, float] = (1e-3, 10.0),
+    points: int = 40,
+    rtol: float = 1e-3,
+    progress: bool = False,
+) -> TuneResult:
+    """The widest-bandwidth filter that keeps every plant stable with the required margin.
+
+    *orders* defaults to ``[minimum_filter_order(Gp)]``. Raises
+    AssumptionError if no ``eps`` of the scan satisfies the constraint.
+    """
+    if not plants:
+        raise ModelError("tune needs at least one plant")
+    if margin not in ("delay", "modulus"):
+        raise ModelError(f"margin must be 'delay' or 'modulus', got {margin!r}")
+    lo, hi = (float(x) for x in eps_range)
+    if not (0 < lo < hi) or not math.isfinite(hi):
+        raise ModelError(f"eps_range must satisfy 0 < lo < hi, got {eps_range}")
+    if not (required >= 0 and math.isfinite(required)):
+        raise ModelError(f"the required margin must be finite and >= 0, got {required}")
+    n_orders = list(orders) if orders is not None else [minimum_filter_order(Gp)]
+
+    def feasible(eps: float, n: int) -> tuple[bool, tuple[PlantCheck, ...]]:
+        checks = check_plants(AODIDesign(Gp, lowpass(eps, n)), plants, margin)
+        return all(c.stable and c.margin >= required for c in checks), checks
+
+    best: TuneResult | None = None
+    grid = np.geomspace(lo, hi, points)
+    for n in n_orders:
+        if n < Gp.relative_degree:
+            raise AssumptionError(
+                f"filter order {n} is below the relative degree of Gp ({Gp.relative_degree})"
+            )
+        bar = tqdm(grid, desc=f"tune N={n}", unit="eps", disable=not progress, leave=False)
+        ok = [feasible(float(e), n)[0] for e in bar]
+        if not any(ok):
+            continue
+        i = ok.index(True)
+        good = float(grid[i])
+        if i > 0:
+            bad = float(grid[i - 1])
+            while good / bad - 1 > rtol:
+                mid = math.sqrt(good * bad)
+                if feasible(mid, n)[0]:
+                    good = mid
+                else:
+                    bad = mid
+        checks = feasible(good, n)[1]
+        cand = TuneResult(good, n, filter_bandwidth(good, n), margin, required, checks)
+        if best is None or cand.bandwidth > best.bandwidth:
+            best = cand
+    if best is None:
+        raise AssumptionError(
+            f"no eps in [{lo:g}, {hi:g}] (orders {n_orders}) keeps every plant stable with a "
+            f"{margin} margin of at least {required:g}; relax the margin, widen eps_range or "
+            "choose another Gp"
+        )
+    return best

@@ -1,0 +1,123 @@
+"""Example B end to end: verdicts cross-checked by Pade eigenvalues and by simulation."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aodi.analysis import closed_loop_stability
+from aodi.config import load_tune_config
+from aodi.controller import AODIDesign, lowpass
+from aodi.delay import DelayedSystem
+from aodi.examples import two_cart
+from aodi.examples.two_cart_model import NOMINAL, PERTURBED, matrices, plant
+from aodi.loop import ClosedLoop
+from aodi.models import TransferFunction
+from aodi.signals import filtered_step, time_grid
+from aodi.simulation import simulate
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.fixture(scope="module")
+def design():
+    return AODIDesign(two_cart.primary_model(), lowpass(0.02, 4))
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    d = tmp_path_factory.mktemp("two_cart")
+    two_cart.reproduce(d)
+    return d
+
+
+@pytest.fixture(scope="module")
+def metrics(out):
+    return json.loads((out / "metrics.json").read_text())
+
+
+def test_schema_and_files(out, metrics):
+    assert metrics["example"] == "two-cart"
+    for f in ("fig5.png", "fig6.png", "fig7.png", "report.md"):
+        assert (out / f).stat().st_size > 0
+    assert set(metrics["cases"]) == set(two_cart.CASES)
+    for case in metrics["cases"].values():
+        assert isinstance(case["stable"], bool)
+        assert {"peak", "omega", "holds"} <= set(case["small_gain"])
+        assert isinstance(case["responses"]["sine"]["diverged"], bool)
+        assert "rms_error" in case["noise"]
+    t = metrics["tuning"]
+    assert isinstance(t["eps"], float) and isinstance(t["N"], int) and t["stable_all"]
+    for c in metrics["claims"]:
+        assert c["verdict"] in ("confirmed", "contradicted", "not-checkable")
+
+
+def test_model_check_matches_paper(metrics):
+    mc = metrics["model_check"]
+    assert mc["open_loop_max_real_part"] == pytest.approx(-0.0369, abs=5e-5)  # printed
+    np.testing.assert_allclose(mc["G_den"], [1, 2.05, 1.565, 0.527, 0.066], atol=5e-4)
+    np.testing.assert_allclose(mc["G_num"], [0.1, 0.15], atol=5e-4)
+
+
+@pytest.mark.parametrize("params", [NOMINAL, PERTURBED])
+def test_delayed_verdicts_agree_with_pade(design, params, metrics):
+    G = plant(params, tau=0.05)
+    exact = closed_loop_stability(ClosedLoop(design, G))
+    pade = closed_loop_stability(ClosedLoop(design, TransferFunction.from_ss(G.pade(12))))
+    assert exact.stable == pade.stable
+    assert exact.unstable_poles == pade.unstable_poles
+    name = "nominal_delay" if params is NOMINAL else "perturbed_delay"
+    assert metrics["cases"][name]["stable"] == exact.stable
+
+
+def test_delayed_verdicts_agree_with_simulation(design):
+    t = time_grid(30.0)
+    # nominal: stable, so the step error decays (slowest closed-loop mode about -0.23 1/s:
+    # by 25 s it is below 1e-3 of its peak)
+    nominal = simulate(ClosedLoop(design, plant(NOMINAL)), t, filtered_step())
+    assert not nominal.diverged
+    assert np.max(np.abs(nominal.e[nominal.t > 25])) < 1e-3 * nominal.max_abs_error()
+    # perturbed: unstable, and the growth rate of the simulated error matches the rightmost
+    # pole of a 12th-order Pade approximation (an independent computation)
+    G = plant(PERTURBED)
+    res = simulate(ClosedLoop(design, G), t, filtered_step())
+    assert res.diverged
+    loop_pade = ClosedLoop(design, TransferFunction.from_ss(G.pade(12)))
+    sigma = float(np.max(loop_pade.poles().real))
+    # growth rate: slope of log |e| at its local maxima (every half period) over 3-7 s
+    a = np.abs(res.e)
+    peaks = np.flatnonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:])) + 1
+    peaks = peaks[(res.t[peaks] > 3.0) & (res.t[peaks] < 7.0)]
+    rate = np.polyfit(res.t[peaks], np.log(a[peaks]), 1)[0]
+    assert rate == pytest.approx(sigma, rel=0.01)
+
+
+def test_delayed_two_cart_simulation_converges(design):
+    # Second order in dt: halving the step twice shrinks the difference about 16-fold.
+    loop = ClosedLoop(design, plant(NOMINAL))
+    ys = [simulate(loop, time_grid(10.0, dt), filtered_step()).y for dt in (1e-3, 5e-4, 2.5e-4)]
+    d1 = np.max(np.abs(ys[0] - ys[1][::2]))
+    d2 = np.max(np.abs(ys[1] - ys[2][::2]))
+    assert 3.0 < d1 / d2 < 5.0
+    assert d1 < 1e-5
+
+
+def test_paper_claim_on_perturbed_carts_is_contradicted_with_evidence(metrics):
+    claims = {c["id"]: c for c in metrics["claims"]}
+    assert claims["B8"]["verdict"] == "contradicted"
+    assert "unstable" in claims["B8"]["evidence"] or "right half-plane" in claims["B8"]["evidence"]
+    assert claims["B1"]["verdict"] == "confirmed"
+
+
+def test_shipped_tune_file_matches_the_physics():
+    cfg = load_tune_config(EXAMPLES / "two_cart_tune.toml")
+    for spec, params in zip(cfg.plants, (NOMINAL, PERTURBED), strict=True):
+        A, b, _, c = matrices(params)
+        np.testing.assert_allclose(spec.state_feedback.A, A, rtol=1e-15)
+        np.testing.assert_allclose(spec.state_feedback.b, b[:, 0], rtol=1e-15)
+        np.testing.assert_allclose(spec.state_feedback.c, c[0], rtol=1e-15)
+        G = spec.build_plant()
+        assert isinstance(G, DelayedSystem)
+        w = np.array([0.1, 1.0, 10.0])
+        np.testing.assert_allclose(G.freqresp(w), plant(params).freqresp(w), rtol=1e-12)
