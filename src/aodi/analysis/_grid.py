@@ -88,8 +88,9 @@ def rolloff_frequency(
     models: Iterable[Model],
     *,
     level: float = 1e-6,
+    factor: float = 10.0,
 ) -> float:
-    """Ten times the highest frequency of the span where ``magnitude(w) >= level``.
+    """*factor* times the highest frequency of the span where ``magnitude(w) >= level``.
 
     Above it a delay can no longer change the value by more than *level*, so
     a delay grid need not go further.
@@ -99,4 +100,4 @@ def rolloff_frequency(
     above = np.flatnonzero(magnitude(w) >= level)
     if above.size == 0:
         return lo
-    return float(min(hi, 10.0 * w[above[-1]]))
+    return float(min(hi, factor * w[above[-1]]))

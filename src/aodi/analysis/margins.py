@@ -51,10 +51,25 @@ class Margins:
     phase_crossovers: tuple[float, ...]
 
 
-def _crossings(fun: NDArray[np.float64], w: NDArray[np.float64], f: object) -> list[float]:
-    """Refined roots of the scalar function *f* at sign changes of *fun* on grid *w*."""
-    out: list[float] = [float(x) for x in w[fun == 0.0]]  # exact hits on the grid
-    idx = np.flatnonzero(np.sign(fun[:-1]) * np.sign(fun[1:]) < 0)
+def _crossings(
+    fun: NDArray[np.float64],
+    w: NDArray[np.float64],
+    f: object,
+    keep: NDArray[np.bool_] | None = None,
+) -> list[float]:
+    """Refined roots of the scalar function *f* at sign changes of *fun* on grid *w*.
+
+    *keep* (per grid point) restricts the search to intervals where it holds
+    at either end.
+    """
+    hit = fun == 0.0
+    if keep is not None:
+        hit &= keep
+    out: list[float] = [float(x) for x in w[hit]]  # exact hits on the grid
+    change = np.sign(fun[:-1]) * np.sign(fun[1:]) < 0
+    if keep is not None:
+        change &= keep[:-1] | keep[1:]
+    idx = np.flatnonzero(change)
     for i in idx:
         a, b = float(w[i]), float(w[i + 1])
         out.append(float(brentq(f, a, b, xtol=1e-12 * a, rtol=4 * np.finfo(float).eps)))  # type: ignore[arg-type]
@@ -72,7 +87,10 @@ def stability_margins(loop: ClosedLoop) -> Margins:
     (10.0, 90.0)
     """
     models = [loop.design.Gp, loop.design.Q, loop.G]
-    top = rolloff_frequency(lambda x: np.abs(loop.loop_gain(x)), models, level=MIN_LOOP_GAIN)
+    # crossings with |L| < MIN_LOOP_GAIN are not reported, so the delay grid stops there
+    top = rolloff_frequency(
+        lambda x: np.abs(loop.loop_gain(x)), models, level=MIN_LOOP_GAIN, factor=1.5
+    )
     w = frequency_grid(models, delay=loop.delay, delay_until=top)
     L = loop.loop_gain(w)
     finite = np.isfinite(L) & (L != 0)
@@ -87,7 +105,8 @@ def stability_margins(loop: ClosedLoop) -> Margins:
 
     wc = _crossings(np.log(np.abs(L)), w, log_mag)
     # Phase crossovers: Im L changes sign while Re L < 0.
-    cand = _crossings(L.imag / np.abs(L), w, imag_part)
+    near = (L.real < 0) & (np.abs(L) >= 0.5 * MIN_LOOP_GAIN)
+    cand = _crossings(L.imag / np.abs(L), w, imag_part, keep=near)
     wp = [
         x
         for x in cand
