@@ -272,8 +272,8 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             "K does not stabilise the perturbed carts (G has a pole at "
             f"{max(plant(PERTURBED, tau=0.0).poles().real):.4f}), so Theorem 2 does not "  # type: ignore[union-attr]
             f"apply (small-gain peak {pdl.summary.small_gain.peak:.3f}). Without the delay "
-            f"the AOD-DI loop is stable ({pnd.stability.reason}), but its delay margin is "
-            f"{pnd.margins.delay_margin:.4f} s < 0.05 s.",
+            f"the AOD-DI loop is stable ({pnd.stability.reason}), but the delay it tolerates "
+            f"at the plant input is only {pnd.margins.delay_margin:.4f} s < 0.05 s.",
         ),
         Claim(
             "B9",
