@@ -8,7 +8,9 @@ from aodi.reporting import Claim, markdown_table, poles_json, to_jsonable
 
 def test_json_is_strict():
     assert to_jsonable({"a": np.float64(1.5), "b": math.inf, "c": np.array([1, 2])}) == {
-        "a": 1.5, "b": None, "c": [1, 2]
+        "a": 1.5,
+        "b": None,
+        "c": [1, 2],
     }
     with pytest.raises(ValueError, match="NaN"):
         to_jsonable({"x": [1.0, math.nan]})
