@@ -150,14 +150,18 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             raise AodiError(f"--dt must be > 0, got {args.dt}")
         kwargs["dt"] = args.dt
     multi = args.name == "all"
-    for name in tqdm(names, desc="examples", unit="example", disable=not multi, file=sys.stderr):
+    bar = tqdm(names, desc="examples", unit="example", disable=not multi, file=sys.stderr)
+    for name in bar:
         out = args.out / name if multi else args.out
         data = reproduce(name, out, **kwargs)
         counts: dict[str, int] = {}
         for claim in data["claims"]:
             counts[claim.verdict] = counts.get(claim.verdict, 0) + 1
         summary = ", ".join(f"{n} {v}" for v, n in sorted(counts.items()))
-        print(f"{name}: wrote {out}/ (report.md, metrics.json, figures); claims: {summary}")
+        tqdm.write(
+            f"{name}: wrote {out}/ (report.md, metrics.json, figures); claims: {summary}",
+            file=sys.stdout,
+        )
     return 0
 
 
