@@ -1,0 +1,14 @@
+"""Getting Gp from data or from a known model (the paper's Remarks 4-5).
+
+* :class:`SRIVC` - continuous-time transfer-function identification from
+  sampled input/output data (simplified refined instrumental variables);
+* :func:`select_order` - rank candidate orders and delays;
+* :func:`approximate` - a lower-order model of a known one over a band.
+"""
+
+from .srivc import SRIVC as SRIVC
+from .srivc import ConvergenceWarning as ConvergenceWarning
+from .srivc import IdentificationError as IdentificationError
+from .srivc import fit_percent as fit_percent
+
+__all__ = ["SRIVC", "ConvergenceWarning", "IdentificationError", "fit_percent"]

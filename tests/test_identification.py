@@ -1,0 +1,157 @@
+"""SRIVC against noise-free data from scipy's discretisation, and Monte Carlo statistics."""
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.signal
+
+from aodi.errors import SignalError
+from aodi.identification import SRIVC, ConvergenceWarning, IdentificationError, fit_percent
+
+TRUE = ([1.0, 2.0], [1.0, 0.8, 4.0])  # (s + 2)/(s^2 + 0.8 s + 4)
+THETA = np.array([0.8, 4.0, 1.0, 2.0])  # [a1, a2, b0, b1]
+
+
+def _prbs(rng, t, hold=0.1):
+    dt = t[1] - t[0]
+    n = int(np.ceil(t.size * dt / hold)) + 1
+    return np.repeat(rng.choice([-1.0, 1.0], size=n), round(hold / dt))[: t.size]
+
+
+def _zoh_response(u, dt, sys=TRUE):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sysd = scipy.signal.cont2discrete(sys, dt, method="zoh")
+        return scipy.signal.dlsim(sysd, u)[1][:, 0]
+
+
+def test_noise_free_zoh_data_are_recovered():
+    rng = np.random.default_rng(1)
+    t = np.arange(0, 100, 0.005)
+    u = _prbs(rng, t)
+    y = _zoh_response(u, 0.005)  # scipy's exact ZOH discretisation, an independent generator
+    est = SRIVC(n=2, m=1).fit(t, u, y)
+    np.testing.assert_allclose(est.theta_, THETA, rtol=1e-6)
+    assert est.converged_ and est.fit_percent_ > 99.999
+
+
+def test_noise_free_foh_data_are_recovered():
+    # scipy.signal.lsim interpolates the input linearly: first-order hold
+    t = np.arange(0, 80, 0.002)
+    u = np.sin(0.5 * t) + np.sin(1.7 * t) + 0.5 * np.sin(4.1 * t)
+    _, y, _ = scipy.signal.lsim(TRUE, u, t)
+    est = SRIVC(n=2, m=1, hold="foh").fit(t, u, y)
+    np.testing.assert_allclose(est.theta_, THETA, rtol=1e-6)
+
+
+def test_known_delay():
+    rng = np.random.default_rng(2)
+    dt = 0.01
+    t = np.arange(0, 100, dt)
+    u = _prbs(rng, t, 0.2)
+    shift = 7  # 0.07 s
+    y = _zoh_response(np.concatenate([np.zeros(shift), u[:-shift]]), dt)
+    est = SRIVC(n=2, m=1, delay=shift * dt).fit(t, u, y)
+    np.testing.assert_allclose(est.theta_, THETA, rtol=1e-6)
+    assert est.model_.delay == pytest.approx(0.07)
+    np.testing.assert_allclose(est.predict(t, u), y, atol=1e-6)
+
+
+def test_noisy_estimates_are_unbiased_and_covariance_matches_spread():
+    rng = np.random.default_rng(3)
+    dt = 0.005
+    t = np.arange(0, 100, dt)
+    u = _prbs(rng, t)
+    y0 = _zoh_response(u, dt)
+    runs = 40
+    thetas, stds = [], []
+    for _ in range(runs):
+        y = y0 + 0.3 * np.std(y0) * rng.standard_normal(y0.size)
+        est = SRIVC(n=2, m=1).fit(t, u, y)
+        thetas.append(est.theta_)
+        stds.append(est.std_)
+    thetas = np.array(thetas)
+    spread = thetas.std(axis=0, ddof=1)
+    # unbiased: the mean is within 4 standard errors of the truth
+    assert np.all(np.abs(thetas.mean(axis=0) - THETA) < 4 * spread / np.sqrt(runs))
+    # the reported standard deviation matches the Monte Carlo spread within a factor 1.5
+    ratio = np.mean(stds, axis=0) / spread
+    assert np.all((ratio > 1 / 1.5) & (ratio < 1.5))
+
+
+def test_residual_checks_and_fit_percent():
+    assert fit_percent([1.0, 2.0, 3.0], [1.0, 2.0, 3.0]) == 100.0
+    assert fit_percent([1.0, 2.0, 3.0], [2.0, 2.0, 2.0]) == pytest.approx(0.0)
+    rng = np.random.default_rng(4)
+    t = np.arange(0, 100, 0.005)
+    u = _prbs(rng, t)
+    y = _zoh_response(u, 0.005) + 0.05 * rng.standard_normal(t.size)
+    est = SRIVC(n=2, m=1).fit(t, u, y)
+    assert est.residual_check_.autocorrelation_ok >= 0.9  # white measurement noise
+    assert est.residual_check_.cross_correlation_ok >= 0.9
+
+
+def test_non_convergence_is_explained():
+    rng = np.random.default_rng(5)
+    t = np.arange(0, 50, 0.01)
+    u = _prbs(rng, t)
+    y = _zoh_response(u, 0.01) + 0.2 * rng.standard_normal(t.size)
+    with pytest.warns(ConvergenceWarning, match="no convergence in 1 iterations"):
+        est = SRIVC(n=2, m=1, max_iter=1).fit(t, u, y)
+    assert not est.converged_ and "iterations" in est.message_
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "t", "u", "y", "err", "match"),
+    [
+        (
+            {"n": 2, "m": 1},
+            np.arange(10.0),
+            np.ones(10),
+            np.ones(10),
+            IdentificationError,
+            "too few",
+        ),
+        (
+            {"n": 2, "m": 3},
+            np.arange(100.0),
+            np.ones(100),
+            np.ones(100),
+            IdentificationError,
+            "0 <= m <= n",
+        ),
+        (
+            {"n": 1, "m": 0},
+            np.arange(100.0)[::-1],
+            np.ones(100),
+            np.ones(100),
+            SignalError,
+            "increasing",
+        ),
+        (
+            {"n": 1, "m": 0},
+            np.arange(100.0),
+            np.full(100, np.nan),
+            np.ones(100),
+            SignalError,
+            "NaN",
+        ),
+        (
+            {"n": 1, "m": 0, "delay": 0.55},
+            np.arange(100.0),
+            np.ones(100),
+            np.ones(100),
+            IdentificationError,
+            "whole number",
+        ),
+    ],
+)
+def test_bad_input(kwargs, t, u, y, err, match):
+    with pytest.raises(err, match=match):
+        SRIVC(**kwargs).fit(t, u, y)
+
+
+def test_predict_before_fit():
+    with pytest.raises(IdentificationError, match="fit"):
+        SRIVC(n=1, m=0).predict([0.0, 1.0], [0.0, 1.0])
