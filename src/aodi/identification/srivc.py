@@ -253,7 +253,7 @@ class SRIVC:
             b_hat = theta[n:]
             # an unstable estimate (likely in early iterations with noisy data) is
             # mirrored into the left half-plane for the prefilter and auxiliary model
-            a_pre, mirrored = _stabilise(a_hat)
+            a_pre, _ = _stabilise(a_hat)
             x_hat = _simulate(b_hat, a_pre, ud, dt, self.hold)
             if not np.all(np.isfinite(x_hat)) or np.max(np.abs(x_hat)) > 1e12 * (
                 1.0 + np.max(np.abs(yy))
@@ -279,14 +279,17 @@ class SRIVC:
                 f"no convergence in {self.max_iter} iterations (last relative change "
                 f"{change:.2e} > tol {self.tol:g}); the model orders may not suit the data"
             )
+        if converged and np.any(np.roots(np.concatenate([[1.0], theta[:n]])).real >= 0):
+            message += "; the estimated model is unstable"
         if not converged:
             warnings.warn(f"SRIVC: {message}", ConvergenceWarning, stacklevel=2)
         self._finish(theta, yy, ud, dt, tt, n, converged, message, it)
         return self
 
     def _discard_index(self, a: FloatArray, tt: FloatArray) -> int:
-        if getattr(self, "_k0", None) is not None:
-            return int(self._k0)
+        k0 = getattr(self, "_k0", None)
+        if k0 is not None:
+            return int(k0)
         if self.discard is not None:
             seconds = float(self.discard)
         else:
