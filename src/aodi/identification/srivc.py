@@ -268,7 +268,7 @@ class SRIVC:
                 # the iterations work on one sample set and can settle
                 self._k0 = self._discard_index(a_pre, tt)
             new = self._iv_step(a_pre, yy, ud, x_hat, dt, tt)
-            change = float(np.linalg.norm(new - theta) / max(np.linalg.norm(new), 1e-300))
+            change = float(np.linalg.norm(new - theta)) / max(float(np.linalg.norm(new)), 1e-300)
             theta = new
             if change < self.tol:
                 converged = True
