@@ -6,9 +6,22 @@
 * :func:`approximate` - a lower-order model of a known one over a band.
 """
 
+from .approximation import ApproximationResult as ApproximationResult
+from .approximation import approximate as approximate
+from .selection import Candidate as Candidate
+from .selection import select_order as select_order
 from .srivc import SRIVC as SRIVC
 from .srivc import ConvergenceWarning as ConvergenceWarning
 from .srivc import IdentificationError as IdentificationError
 from .srivc import fit_percent as fit_percent
 
-__all__ = ["SRIVC", "ConvergenceWarning", "IdentificationError", "fit_percent"]
+__all__ = [
+    "SRIVC",
+    "ApproximationResult",
+    "Candidate",
+    "ConvergenceWarning",
+    "IdentificationError",
+    "approximate",
+    "fit_percent",
+    "select_order",
+]

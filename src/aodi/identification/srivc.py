@@ -345,7 +345,13 @@ class SRIVC:
     ) -> None:
         a_hat = np.concatenate([[1.0], theta[:n]])
         b_hat = theta[n:]
-        x_hat = _simulate(b_hat, a_hat, u, dt, self.hold)
+        with np.errstate(over="ignore", invalid="ignore"):
+            x_hat = _simulate(b_hat, a_hat, u, dt, self.hold)
+        if not np.all(np.isfinite(x_hat)):
+            raise IdentificationError(
+                f"the estimated model is unstable and its simulation diverges ({message}); "
+                "try other orders or a longer, richer record"
+            )
         k0 = self._discard_index(_stabilise(a_hat)[0], tt)
         resid = y - x_hat
         sigma2 = float(np.var(resid[k0:]))
