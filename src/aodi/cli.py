@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -23,6 +24,8 @@ from .config import TUNE_FORMAT, load_config, load_tune_config
 from .config import __doc__ as CONFIG_DOC
 from .errors import AodiError
 from .examples import example_names, reproduce
+from .identification import SRIVC, ConvergenceWarning
+from .identification.data import read_csv
 from .reporting import to_jsonable, write_json
 from .summary import LoopSummary, summarize, summary_json
 from .tuning import tune
@@ -78,6 +81,48 @@ def _build_parser() -> argparse.ArgumentParser:
     ana.add_argument(
         "--json", action="store_true", help="print the JSON on stdout instead of the verdicts"
     )
+    ide = sub.add_parser(
+        "identify",
+        help="identify a continuous-time transfer function from t,u,y data (SRIVC)",
+        description="Estimate B(s)/A(s) (A monic, orders n and m) from a CSV file with a "
+        "header row naming the columns t, u and y, by the simplified refined instrumental "
+        "variable method (SRIVC). Time must be uniformly sampled.",
+    )
+    ide.add_argument("data", type=Path, help="CSV file with columns t,u,y")
+    ide.add_argument(
+        "--order",
+        required=True,
+        type=_orders,
+        help="n,m: denominator and numerator degrees, e.g. 2,1",
+    )
+    ide.add_argument("--delay", type=float, default=0.0, help="known input delay (s)")
+    ide.add_argument(
+        "--hold",
+        choices=["zoh", "foh"],
+        default="zoh",
+        help="inter-sample behaviour of u (default zoh)",
+    )
+    ide.add_argument("--json", action="store_true", help="print the result as JSON")
+
+    des = sub.add_parser(
+        "design",
+        help="get Gp (given, identified or approximated) and run the analysis on it",
+        description="Like 'analyze', for files whose [primary] is identified from data "
+        "([primary.identify]) or approximated from the plant ([primary.approximate]); "
+        "prints Gp first.",
+        epilog=CONFIG_DOC,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    des.add_argument("config", type=Path, help="TOML analysis file")
+    des.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help="JSON file to write (default: CONFIG with the suffix .analysis.json)",
+    )
+    des.add_argument("--json", action="store_true", help="print the JSON on stdout")
+
     tun = sub.add_parser(
         "tune",
         help="choose the filter eps (and N) for a set of plants",
@@ -97,6 +142,57 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     tun.add_argument("--json", action="store_true", help="print the JSON on stdout")
     return parser
+
+
+def _orders(text: str) -> tuple[int, int]:
+    try:
+        n_str, m_str = text.split(",")
+        n, m = int(n_str), int(m_str)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected n,m (two integers), got {text!r}") from None
+    return n, m
+
+
+def _cmd_identify(args: argparse.Namespace) -> int:
+    t, u, y = read_csv(args.data)
+    n, m = args.order
+    est = SRIVC(n, m, delay=args.delay, hold=args.hold)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)  # reported below instead
+        est.fit(t, u, y)
+    model = est.model_
+    data = {
+        "num": model.num,
+        "den": model.den,
+        "delay": model.delay,
+        "fit_percent": est.fit_percent_,
+        "theta": est.theta_,
+        "std": est.std_,
+        "covariance": est.covariance_,
+        "residual_variance": est.residual_variance_,
+        "residual_whiteness": est.residual_check_.autocorrelation_ok,
+        "residual_input_independence": est.residual_check_.cross_correlation_ok,
+        "converged": est.converged_,
+        "iterations": est.n_iter_,
+        "message": est.message_,
+        "samples": int(t.size),
+        "hold": args.hold,
+    }
+    if args.json:
+        print(json.dumps(to_jsonable(data), indent=2, allow_nan=False))
+    else:
+        print(
+            f"G(s) = {model.num.tolist()} / {model.den.tolist()}"
+            + (f" e^(-{model.delay:g} s)" if model.delay else "")
+        )
+        print(f"fit {est.fit_percent_:.2f} %; {est.message_}")
+        print(
+            "parameters [a1..an, b0..bm] +- 1 std: "
+            + ", ".join(f"{v:.6g} +- {s:.2g}" for v, s in zip(est.theta_, est.std_, strict=True))
+        )
+    if not est.converged_:
+        print(f"aodi: warning: {est.message_}", file=sys.stderr)
+    return 0
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
@@ -200,14 +296,21 @@ def _verdict_lines(s: LoopSummary) -> list[str]:
 def _cmd_analyze(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     sim = cfg.simulation
+    design = cfg.design()
+    if args.command == "design" and not args.json:
+        print(f"Gp(s) = {design.Gp.num.tolist()} / {design.Gp.den.tolist()}")
     s = summarize(
-        cfg.design(),
+        design,
         cfg.plant_model(),
         t_final=sim.t_final,
         dt=sim.dt,
         reference_start=sim.reference_start,
     )
-    data = {"config": str(args.config), **summary_json(s)}
+    data = {
+        "config": str(args.config),
+        "Gp": {"num": design.Gp.num, "den": design.Gp.den},
+        **summary_json(s),
+    }
     output = args.output or args.config.with_suffix(".analysis.json")
     write_json(output, data)
     if args.json:
@@ -227,6 +330,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_reproduce(args)
         if args.command == "tune":
             return _cmd_tune(args)
+        if args.command == "identify":
+            return _cmd_identify(args)
         return _cmd_analyze(args)
     except AodiError as exc:
         print("aodi: error: " + " ".join(str(exc).split()), file=sys.stderr)

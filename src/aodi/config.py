@@ -11,6 +11,10 @@ Format (every table and key is listed; unknown keys are errors)::
     num = [1.76]
     den = [1.0, 0.8761]
 
+    # Gp may instead be identified from data or fitted to the plant over a band:
+    #   [primary.identify]      data = "data.csv"  order = [1, 0]  delay = 0.0  hold = "zoh"
+    #   [primary.approximate]   order = [3, 0]  band = 2.0
+
     [filter]             # Q = 1/(eps s + 1)^N
     eps = 0.1
     N = 1                # optional; default the relative degree of Gp
@@ -38,15 +42,18 @@ from __future__ import annotations
 
 import math
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
 
 from .controller import AODIDesign
 from .delay import DelayedSystem
 from .errors import AodiError, ConfigError, ModelError
+from .identification import SRIVC, ConvergenceWarning, approximate
+from .identification.data import read_csv
 from .loop import Plant
 from .models import TransferFunction
 from .signals import DEFAULT_DT
@@ -201,19 +208,68 @@ class SimulationSpec(_Strict):
     reference_start: float = Field(default=1.0, ge=0.0, allow_inf_nan=False)
 
 
+class IdentifySpec(_Strict):
+    """Gp identified by SRIVC from a CSV file with columns t, u, y."""
+
+    data: str
+    order: Annotated[list[int], Field(min_length=2, max_length=2)]
+    delay: float = Field(default=0.0, ge=0.0, allow_inf_nan=False)
+    hold: Literal["zoh", "foh"] = "zoh"
+
+
+class ApproximateSpec(_Strict):
+    """Gp fitted to the plant over [0, band] rad/s (magnitude and phase, relative)."""
+
+    order: Annotated[list[int], Field(min_length=2, max_length=2)]
+    band: float = Field(gt=0.0, allow_inf_nan=False)
+
+
+class PrimarySpec(ModelSpec):
+    """Gp: coefficients or zeros/poles/gain, or ``identify`` from data, or ``approximate``."""
+
+    identify: IdentifySpec | None = None
+    approximate: ApproximateSpec | None = None
+
+    def _check_forms(self, other: bool = False) -> None:
+        derived = (self.identify is not None) + (self.approximate is not None)
+        if derived > 1:
+            raise ValueError("give Gp one way only: identify or approximate, not both")
+        super()._check_forms(other=derived == 1)
+
+
 class AnalysisConfig(_Strict):
     """The whole file."""
 
     plant: PlantSpec
-    primary: ModelSpec
+    primary: PrimarySpec
     filter: FilterSpec
     simulation: SimulationSpec = SimulationSpec()
+    _base: str = PrivateAttr(default=".")
 
     def plant_model(self) -> Plant:
         return self.plant.build_plant()
 
+    def primary_model(self) -> TransferFunction:
+        """Gp as given, identified from data, or approximated from the plant."""
+        spec = self.primary
+        if spec.identify is not None:
+            t, u, y = read_csv(Path(self._base) / spec.identify.data)
+            n, m = spec.identify.order
+            est = SRIVC(n, m, delay=spec.identify.delay, hold=spec.identify.hold)
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", ConvergenceWarning)
+                try:
+                    est.fit(t, u, y)
+                except ConvergenceWarning as exc:
+                    raise ConfigError(f"primary.identify: {exc}") from None
+            return est.model_.rational()
+        if spec.approximate is not None:
+            n, m = spec.approximate.order
+            return approximate(self.plant_model(), n, m, spec.approximate.band).model
+        return spec.build()
+
     def design(self) -> AODIDesign:
-        return AODIDesign.from_eps(self.primary.build(), self.filter.eps, self.filter.N)
+        return AODIDesign.from_eps(self.primary_model(), self.filter.eps, self.filter.N)
 
 
 class TuneSpec(_Strict):
@@ -248,10 +304,14 @@ def _flatten(exc: ValidationError) -> str:
     return f"{where}: {msg}{more}"
 
 
-def parse_config(data: dict[str, Any], source: str = "config") -> AnalysisConfig:
-    """Validate a parsed TOML document; raise ConfigError with one line on failure."""
+def parse_config(data: dict[str, Any], source: str = "config", base: str = ".") -> AnalysisConfig:
+    """Validate a parsed TOML document; raise ConfigError with one line on failure.
+
+    *base* is the folder against which relative data paths are read.
+    """
     try:
         cfg = AnalysisConfig.model_validate(data)
+        cfg._base = base
         cfg.plant_model()
         cfg.design()
     except ValidationError as exc:
@@ -277,8 +337,11 @@ def parse_tune_config(data: dict[str, Any], source: str = "config") -> TuneConfi
 
 
 def load_config(path: str | Path) -> AnalysisConfig:
-    """Read and validate an analysis file (see the module docstring for the format)."""
-    return parse_config(_read_toml(path), str(path))
+    """Read and validate an analysis file (see the module docstring for the format).
+
+    Relative data paths (``primary.identify.data``) are taken from the file's folder.
+    """
+    return parse_config(_read_toml(path), str(path), str(Path(path).resolve().parent))
 
 
 def load_tune_config(path: str | Path) -> TuneConfig:

@@ -124,6 +124,9 @@ def l1_norm(sys: StateSpace, *, rtol: float = 1e-9) -> L1Result:
         contrib = np.abs(seg)
         for k in change:
             xk = xs[k]
+            f0, f1 = float(c @ xk), float(c @ phi_gamma(h)[0] @ xk)
+            if f0 * f1 >= 0:  # a rounding-level "change" (h(t) at the 1e-17 level): no split
+                continue
             root = brentq(lambda s, xk=xk: float(c @ phi_gamma(s)[0] @ xk), 0.0, h, xtol=1e-15)
             part = float(c @ phi_gamma(root)[1] @ xk)
             contrib[k] = abs(part) + abs(seg[k] - part)
