@@ -26,8 +26,10 @@ __all__ = [
     "finite_or_none",
     "markdown_table",
     "poles_json",
+    "poly_text",
     "small_gain_json",
     "stability_json",
+    "tf_text",
     "to_jsonable",
     "write_json",
 ]
@@ -123,6 +125,37 @@ def stability_json(verdict: StabilityVerdict, margins: Margins) -> dict[str, Any
 def _crossing(w: float) -> float | None:
     """A crossover frequency, None where there is none (NaN in :class:`Margins`)."""
     return None if math.isnan(w) else w
+
+
+def poly_text(coeffs: Sequence[float], digits: int = 4) -> str:
+    """A polynomial in ``s`` from descending coefficients, e.g. ``s^2 + 0.8 s + 4``.
+
+    >>> poly_text([1.0, -0.5, 2.0])
+    's^2 - 0.5 s + 2'
+    """
+    n = len(coeffs) - 1
+    terms: list[str] = []
+    for k, c in enumerate(coeffs):
+        c = float(c)
+        if c == 0.0:
+            continue
+        power = n - k
+        mag = abs(c)
+        coef = "" if (mag == 1.0 and power > 0) else f"{mag:.{digits}g}"
+        var = "" if power == 0 else ("s" if power == 1 else f"s^{power}")
+        body = (coef + " " + var).strip() if coef and var else (coef or var)
+        sign = "-" if c < 0 else "+"
+        terms.append(
+            body if not terms and sign == "+" else f"{sign} {body}" if terms else f"-{body}"
+        )
+    return " ".join(terms) or "0"
+
+
+def tf_text(num: Sequence[float], den: Sequence[float], digits: int = 4) -> str:
+    """``num(s)/(den(s))`` as text."""
+    top = poly_text(num, digits)
+    top = f"({top})" if " " in top else top
+    return f"{top}/({poly_text(den, digits)})"
 
 
 def markdown_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:

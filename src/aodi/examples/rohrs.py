@@ -11,18 +11,21 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import scipy.signal
 
 from ..analysis import TrackingBound
 from ..controller import AODIDesign
 from ..errors import NumericalError
+from ..identification import SRIVC, Candidate, select_order
 from ..models import TransferFunction
 from ..plotting import plot_magnitudes, plot_tracking
-from ..reporting import Claim, Verdict, markdown_table, write_json
+from ..reporting import Claim, Verdict, markdown_table, small_gain_json, tf_text, write_json
 from ..signals import DEFAULT_DT
 from ..summary import STEADY_WINDOW, LoopSummary, summarize, summary_json
 
@@ -43,12 +46,56 @@ def primary_model() -> TransferFunction:
     return TransferFunction([1.76], [1.0, 0.8761])
 
 
+#: Identification experiment (documented in the report): PRBS of clock period TC s,
+#: amplitude 1, T_ID s at DT_ID s, white measurement noise of NOISE_REL times std(y).
+TC = 0.2
+T_ID = 200.0
+DT_ID = 0.01
+NOISE_REL = 0.1
+ID_SEED = 1985
+
+
+@dataclass(frozen=True)
+class Identification:
+    """Gp identified from simulated, noisy data of the true plant, and its verdicts."""
+
+    model: TransferFunction
+    std: np.ndarray
+    fit_percent: float
+    message: str
+    ranking: list[Candidate]
+    summary: LoopSummary
+
+
+def identify_primary(*, seed: int = ID_SEED) -> Identification:
+    """Excite G with a PRBS, add noise, identify a first-order Gp by SRIVC and check it.
+
+    The data come from scipy's exact ZOH discretisation of G (the input is
+    piecewise constant), independent of aodi's own simulation.
+    """
+    G = plant()
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, T_ID, DT_ID)
+    u = np.repeat(rng.choice([-1.0, 1.0], size=int(T_ID / TC) + 1), round(TC / DT_ID))[: t.size]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", scipy.signal.BadCoefficients)
+        sysd = scipy.signal.cont2discrete((G.num, G.den), DT_ID, method="zoh")
+        y0 = scipy.signal.dlsim(sysd, u)[1][:, 0]
+    y = y0 + NOISE_REL * np.std(y0) * rng.standard_normal(y0.size)
+    est = SRIVC(1, 0).fit(t, u, y)
+    ranking = select_order(t, u, y, [(1, 0), (2, 0), (2, 1), (3, 0), (3, 1)], criterion="bic")
+    design = AODIDesign.from_eps(est.model_, EPS)
+    summary = summarize(design, G, t_final=T_FINAL, dt=DEFAULT_DT, reference_start=REFERENCE_START)
+    return Identification(est.model_, est.std_, est.fit_percent_, est.message_, ranking, summary)
+
+
 @dataclass(frozen=True)
 class RohrsResults:
     """Everything computed for Example A: the loop summary and the Fig. 2 curves."""
 
     summary: LoopSummary
     G: TransferFunction
+    identification: Identification
     omega: np.ndarray
     one_minus_ratio: np.ndarray
     q_mag: np.ndarray
@@ -67,7 +114,13 @@ def compute(*, dt: float = DEFAULT_DT, t_final: float = T_FINAL) -> RohrsResults
     omega = np.logspace(-2, 3, 1001)
     ratio = G.freqresp(omega) / design.Gp.freqresp(omega)
     q = design.Q.freqresp(omega)
-    return RohrsResults(summary, G, omega, np.abs(1 - ratio), np.abs(q), np.abs((1 - ratio) * q))
+    return RohrsResults(
+        summary, G, identify_primary(), omega, np.abs(1 - ratio), np.abs(q), np.abs((1 - ratio) * q)
+    )
+
+
+def _tf_text(G: TransferFunction) -> str:
+    return tf_text(G.num.tolist(), G.den.tolist())
 
 
 def _bound(sm: LoopSummary) -> TrackingBound:
@@ -142,9 +195,13 @@ def _claims(res: RohrsResults) -> list[Claim]:
             "A7",
             "Go = 1.76/(s + 0.8761) is obtained from the input and output data of the plant.",
             "not-checkable",
-            "The paper gives neither the data nor the identification method. Go(0) = "
-            f"{gp.dcgain():.4f} against G(0) = {G.dcgain():.4f}; the pole 0.8761 is near G's "
-            "dominant pole 1. Identification from data is planned separately.",
+            "The paper gives neither the data nor the method. Identifying a first-order model "
+            f"by SRIVC from {T_ID:g} s of PRBS data (clock {TC} s) with 10 % noise gives "
+            f"{_tf_text(res.identification.model)} (Go: 1.76/(s + 0.8761)); the answer "
+            "depends on the input's band, so the paper's Go cannot be confirmed or refuted. "
+            "With the identified Gp the loop is "
+            f"{'stable' if res.identification.summary.stability.stable else 'UNSTABLE'} "
+            f"(small-gain peak {res.identification.summary.small_gain.peak:.4f}).",
         ),
     ]
     return claims
@@ -187,7 +244,39 @@ def metrics(res: RohrsResults) -> dict[str, Any]:
             "Q": {"num": res.design.Q.num, "den": res.design.Q.den, "eps": EPS, "N": 1},
         },
         **summary_json(res.summary),
+        "identification": _identification_json(res.identification),
         "claims": _claims(res),
+    }
+
+
+def _identification_json(ident: Identification) -> dict[str, Any]:
+    s = ident.summary
+    return {
+        "experiment": {
+            "input": "PRBS +-1",
+            "clock_period": TC,
+            "duration": T_ID,
+            "dt": DT_ID,
+            "noise_std_relative": NOISE_REL,
+            "seed": ID_SEED,
+            "hold": "zoh",
+        },
+        "order": [1, 0],
+        "num": ident.model.num,
+        "den": ident.model.den,
+        "std": ident.std,
+        "fit_percent": ident.fit_percent,
+        "message": ident.message,
+        "bic_ranking": [[c.n, c.m, c.score] for c in ident.ranking],
+        "paper_Go": {"num": [1.76], "den": [1.0, 0.8761]},
+        "with_identified_Gp": {
+            "small_gain": small_gain_json(s.small_gain),
+            "stable": s.stability.stable,
+            "step_max_abs_error": None if s.step.diverged else s.step.max_abs_error(),
+            "sine_steady_state_amplitude": None
+            if s.sine.diverged
+            else s.sine.amplitude(last=STEADY_WINDOW),
+        },
     }
 
 
@@ -254,6 +343,23 @@ def _report(res: RohrsResults, data: dict[str, Any]) -> str:
 
 ## The paper's claims
 {claims}
+
+## Gp from data
+The paper says Go was "obtained from the input and output data" without giving either. Here
+G is excited by a PRBS of amplitude 1 and clock period {TC} s for {T_ID:g} s, sampled every
+{DT_ID} s (a PRBS of clock T_c has a flat spectrum to within 3 dB up to about 2.8/T_c = {
+        2.8 / TC:.0f}
+rad/s, which covers the band where Gp must match G: up to the filter bandwidth 1/eps = 10
+rad/s). White noise of {100 * NOISE_REL:g} % of the output's standard deviation is added. SRIVC
+(first order, ZOH) gives **{_tf_text(res.identification.model)}** (fit
+{res.identification.fit_percent:.1f} %, standard deviations of [a1, b0]:
+{", ".join(f"{x:.2g}" for x in res.identification.std)}), against the paper's Go =
+1.76/(s + 0.8761). BIC over orders (1,0)...(3,1) prefers
+({res.identification.ranking[0].n},{res.identification.ranking[0].m}), the true order of G. With
+the identified first-order Gp and the same Q, the small-gain peak is
+{res.identification.summary.small_gain.peak:.4f} at {
+        res.identification.summary.small_gain.omega:.3g}
+rad/s and the loop is {"stable" if res.identification.summary.stability.stable else "UNSTABLE"}.
 
 ## Noticed
 - The loop is stable but lightly damped: the dominant closed-loop pair has damping
