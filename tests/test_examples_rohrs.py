@@ -82,3 +82,11 @@ def test_report_and_figures(out):
     assert "fig2.png" in text and "fig3.png" in text
     for f in ("fig2.png", "fig3.png"):
         assert (out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_identification_section(metrics):
+    ident = metrics["identification"]
+    # BIC must prefer the true structure of G: three poles, no zeros (NOTES.md, Example A)
+    assert ident["bic_ranking"][0][:2] == [3, 0]
+    assert len(ident["den"]) == 2 and ident["fit_percent"] > 50
+    assert ident["with_identified_Gp"]["stable"]

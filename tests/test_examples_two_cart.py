@@ -121,3 +121,14 @@ def test_shipped_tune_file_matches_the_physics():
         assert isinstance(G, DelayedSystem)
         w = np.array([0.1, 1.0, 10.0])
         np.testing.assert_allclose(G.freqresp(w), plant(params).freqresp(w), rtol=1e-12)
+
+
+def test_approximation_section(metrics):
+    ap = metrics["approximation"]
+    # the paper's Gp: 0.1089/(s^3 + 0.869 s^2 + 0.3558 s + 0.04784)
+    ours = np.array([ap["num"][-1], *ap["den"][1:]])
+    paper = np.array([0.1089, 0.869, 0.3558, 0.04784])
+    assert np.max(np.abs(ours / paper - 1)) < 0.05
+    assert ap["max_magnitude_error_db"] < 1.0 and ap["small_gain_peak"] < 1.0
+    ids = [c["id"] for c in metrics["claims"]]
+    assert ids == sorted(ids, key=lambda x: int(x[1:]))

@@ -23,11 +23,20 @@ from ..analysis.stability import plant_is_stable
 from ..controller import AODIDesign, lowpass
 from ..delay import DelayedSystem
 from ..errors import NumericalError
+from ..identification import ApproximationResult, approximate
 from ..loop import ClosedLoop, Plant, plant_response
 from ..models import TransferFunction
 from ..noise import first_order_noise, stationary_variance
 from ..plotting import plot_magnitudes, plot_tracking
-from ..reporting import Claim, Verdict, finite_or_none, markdown_table, small_gain_json, write_json
+from ..reporting import (
+    Claim,
+    Verdict,
+    finite_or_none,
+    markdown_table,
+    small_gain_json,
+    tf_text,
+    write_json,
+)
 from ..signals import DEFAULT_DT, time_grid
 from ..simulation import simulate
 from ..summary import STEADY_WINDOW, LoopSummary, summarize
@@ -55,6 +64,8 @@ NOISE_SKIP = 50.0
 NOISE_SEED = 20121210
 #: Tuning: a delay margin of at least 20 ms on every plant of the set.
 TUNE_MARGIN = 0.02
+#: Band (rad/s) of the third-order approximation of G: where (1 - G/Gp) Q peaks (Fig. 5).
+APPROX_BAND = 2.0
 
 CASES: dict[str, tuple[CartParameters, float]] = {
     "nominal_no_delay": (NOMINAL, 0.0),
@@ -85,6 +96,8 @@ class TwoCartResults:
     cases: dict[str, CaseResult]
     tuned: TuneResult
     tuned_summaries: dict[str, LoopSummary]
+    approximation: ApproximationResult
+    paper_gp_errors: tuple[float, float]
     omega: np.ndarray
     curves: dict[str, np.ndarray]
 
@@ -133,6 +146,7 @@ def compute(*, dt: float = DEFAULT_DT, progress: bool = False) -> TwoCartResults
         name: summarize(tuned_design, G, t_final=T_FINAL, dt=dt, reference_start=REFERENCE_START)
         for name, G in (("nominal_delay", tune_set[0]), ("perturbed_delay", tune_set[1]))
     }
+    approx = approximate(plant(NOMINAL, tau=0.0), 3, 0, APPROX_BAND, Q=design.Q)
     omega = np.logspace(-2, 3, 2001)
     gp = design.Gp.freqresp(omega)
     q = design.Q.freqresp(omega)
@@ -143,7 +157,18 @@ def compute(*, dt: float = DEFAULT_DT, progress: bool = False) -> TwoCartResults
         "H": np.abs((1 - plant_response(plant(NOMINAL, tau=0.0), omega) / gp) * q),
         "H_delay": np.abs((1 - plant_response(plant(NOMINAL, tau=TAU), omega) / gp) * q),
     }
-    return TwoCartResults(design, cases, tuned, tuned_summaries, omega, curves)
+    return TwoCartResults(
+        design, cases, tuned, tuned_summaries, approx, _band_errors(design.Gp), omega, curves
+    )
+
+
+def _band_errors(gp: TransferFunction) -> tuple[float, float]:
+    """Worst magnitude (dB) and phase (deg) errors of *gp* against G over [0, APPROX_BAND]."""
+    w = np.concatenate([[0.0], np.logspace(np.log10(APPROX_BAND) - 3, np.log10(APPROX_BAND), 300)])
+    r = np.log(gp.freqresp(w) / plant_response(plant(NOMINAL, tau=0.0), w))
+    return float(np.max(np.abs(r.real)) * 20 / np.log(10)), float(
+        np.degrees(np.max(np.abs(r.imag)))
+    )
 
 
 # -- claims ---------------------------------------------------------------------------
@@ -187,10 +212,16 @@ def _claims(res: TwoCartResults) -> list[Claim]:
     derived = (*G.num, *G.den)
     coeff_ok = all(abs(a - b) <= 5e-4 for a, b in zip(printed, derived, strict=True))
 
+    ap = res.approximation
+    paper_coeffs = np.array([0.1089, 0.869, 0.3558, 0.04784])
+    ours = np.array([ap.model.num[-1], *ap.model.den[1:]])
+    coeff_dev = float(np.max(np.abs(ours / paper_coeffs - 1)))
+    approx_close = coeff_dev < 0.05
+
     def v(flag: bool) -> Verdict:
         return "confirmed" if flag else "contradicted"
 
-    return [
+    claims = [
         Claim(
             "B1",
             "The matrix A is stable but with a small stability margin, the maximum real part "
@@ -276,6 +307,20 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             f"at the plant input is only {pnd.margins.delay_margin:.4f} s < 0.05 s.",
         ),
         Claim(
+            "B11",
+            "G is approximated by the simpler Gp = 0.1089/(s^3 + 0.869 s^2 + 0.3558 s + "
+            "0.04784) (a low-frequency approximation, Remark 2 and ref. [12]).",
+            v(approx_close),
+            f"a third-order fit of G over [0, {APPROX_BAND:g}] rad/s (log magnitude and phase, "
+            f"Levenberg-Marquardt) gives {tf_text(ap.model.num.tolist(), ap.model.den.tolist())}"
+            f": coefficients within {100 * coeff_dev:.1f} % of the paper's (criterion 5 %). "
+            f"Errors over the band: ours {ap.max_magnitude_error_db:.2f} dB / "
+            f"{ap.max_phase_error_deg:.2f} deg, the paper's {res.paper_gp_errors[0]:.2f} dB / "
+            f"{res.paper_gp_errors[1]:.2f} deg; small-gain peak with Q: ours "
+            f"{ap.small_gain.peak if ap.small_gain else float('nan'):.4f}, the paper's "
+            f"{sg0.peak:.4f}. The paper does not say which band or criterion it used.",
+        ),
+        Claim(
             "B9",
             "v is subject to an unmodelled high-frequency gain.",
             "not-checkable",
@@ -291,6 +336,7 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             f"{', '.join(f'{ch.margin:.4f} s' for ch in res.tuned.checks)} (fig7.png).",
         ),
     ]
+    return sorted(claims, key=lambda c: int(c.id[1:]))
 
 
 def metrics(res: TwoCartResults) -> dict[str, Any]:
@@ -359,6 +405,19 @@ def metrics(res: TwoCartResults) -> dict[str, Any]:
             },
         },
         "cases": cases,
+        "approximation": {
+            "order": [3, 0],
+            "band": APPROX_BAND,
+            "num": res.approximation.model.num,
+            "den": res.approximation.model.den,
+            "max_magnitude_error_db": res.approximation.max_magnitude_error_db,
+            "max_phase_error_deg": res.approximation.max_phase_error_deg,
+            "small_gain_peak": res.approximation.small_gain.peak
+            if res.approximation.small_gain
+            else None,
+            "paper_Gp_max_magnitude_error_db": res.paper_gp_errors[0],
+            "paper_Gp_max_phase_error_deg": res.paper_gp_errors[1],
+        },
         "tuning": {
             "eps": res.tuned.eps,
             "N": res.tuned.N,
