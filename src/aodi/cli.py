@@ -40,6 +40,19 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
+def _file_arguments(parser: argparse.ArgumentParser, what: str, suffix: str) -> None:
+    """The ``CONFIG``, ``-o/--output`` and ``--json`` arguments shared by the file commands."""
+    parser.add_argument("config", type=Path, help=f"TOML {what} file")
+    parser.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help=f"JSON file to write (default: CONFIG with the suffix {suffix})",
+    )
+    parser.add_argument("--json", action="store_true", help="print the JSON on stdout")
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="aodi",
@@ -70,17 +83,7 @@ def _build_parser() -> argparse.ArgumentParser:
         epilog=CONFIG_DOC,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    ana.add_argument("config", type=Path, help="TOML analysis file")
-    ana.add_argument(
-        "-o",
-        "--output",
-        type=Path,
-        default=None,
-        help="JSON file to write (default: CONFIG with the suffix .analysis.json)",
-    )
-    ana.add_argument(
-        "--json", action="store_true", help="print the JSON on stdout instead of the verdicts"
-    )
+    _file_arguments(ana, "analysis", ".analysis.json")
     ide = sub.add_parser(
         "identify",
         help="identify a continuous-time transfer function from t,u,y data (SRIVC)",
@@ -113,15 +116,7 @@ def _build_parser() -> argparse.ArgumentParser:
         epilog=CONFIG_DOC,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    des.add_argument("config", type=Path, help="TOML analysis file")
-    des.add_argument(
-        "-o",
-        "--output",
-        type=Path,
-        default=None,
-        help="JSON file to write (default: CONFIG with the suffix .analysis.json)",
-    )
-    des.add_argument("--json", action="store_true", help="print the JSON on stdout")
+    _file_arguments(des, "analysis", ".analysis.json")
 
     tun = sub.add_parser(
         "tune",
@@ -132,15 +127,7 @@ def _build_parser() -> argparse.ArgumentParser:
         epilog=TUNE_FORMAT,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    tun.add_argument("config", type=Path, help="TOML tuning file")
-    tun.add_argument(
-        "-o",
-        "--output",
-        type=Path,
-        default=None,
-        help="JSON file to write (default: CONFIG with the suffix .tune.json)",
-    )
-    tun.add_argument("--json", action="store_true", help="print the JSON on stdout")
+    _file_arguments(tun, "tuning", ".tune.json")
     return parser
 
 
