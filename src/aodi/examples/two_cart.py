@@ -212,6 +212,9 @@ def _claims(res: TwoCartResults) -> list[Claim]:
     derived = (*G.num, *G.den)
     coeff_ok = all(abs(a - b) <= 5e-4 for a, b in zip(printed, derived, strict=True))
 
+    g0_pert = plant(PERTURBED, tau=0.0)
+    assert isinstance(g0_pert, TransferFunction)
+    input_only = closed_loop_stability(ClosedLoop(res.design, g0_pert.with_delay(TAU)))
     ap = res.approximation
     paper_coeffs = np.array([0.1089, 0.869, 0.3558, 0.04784])
     ours = np.array([ap.model.num[-1], *ap.model.den[1:]])
@@ -304,7 +307,9 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             f"{max(plant(PERTURBED, tau=0.0).poles().real):.4f}), so Theorem 2 does not "  # type: ignore[union-attr]
             f"apply (small-gain peak {pdl.summary.small_gain.peak:.3f}). Without the delay "
             f"the AOD-DI loop is stable ({pnd.stability.reason}), but the delay it tolerates "
-            f"at the plant input is only {pnd.margins.delay_margin:.4f} s < 0.05 s.",
+            f"at the plant input is only {pnd.margins.delay_margin:.4f} s < 0.05 s. Even if "
+            "only u were delayed and the state feedback were not (G0 e^(-0.05 s)), the loop "
+            f"would be {'stable' if input_only.stable else 'unstable'} ({input_only.reason}).",
         ),
         Claim(
             "B11",
