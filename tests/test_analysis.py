@@ -238,3 +238,18 @@ def test_corollary2_operator_is_P_and_signal_bound(rohrs_design, rohrs_G):
     assert b.bound_for_signals(np.sin(t), 0.5 * np.ones_like(t)) == pytest.approx(1.5 * b.P_L1)
     with pytest.raises(ValueError):
         b.bound_for_signals(np.array([np.nan]))
+
+
+@pytest.mark.parametrize(("eps", "stable"), [(0.2, False), (0.5, False), (1.0, True), (2.0, True)])
+def test_neutral_delay_loop(eps, stable):
+    # G = (0.5 s + 1)/(s + 1) e^{-0.1 s} is biproper and C = (s + 1)/(eps s) too, so the loop
+    # is neutral with |L(j inf)| = 0.5/eps: it cannot be stable for 0.5/eps >= 1 (the
+    # difference operator is unstable). Above that, 12th-order Pade eigenvalues decide.
+    Gp = TransferFunction([1.0], [1.0, 1.0])
+    G = TransferFunction([0.5, 1.0], [1.0, 1.0], delay=0.1)
+    design = AODIDesign.from_eps(Gp, eps)
+    loop = ClosedLoop(design, G)
+    assert loop.is_neutral
+    verdict = closed_loop_stability(loop)
+    pade = closed_loop_stability(ClosedLoop(design, G.pade(12)))
+    assert verdict.stable == stable == pade.stable

@@ -228,6 +228,8 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     names = example_names() if args.name == "all" else [args.name]
     kwargs: dict[str, Any] = {}
+    if sys.stderr.isatty():
+        kwargs["progress"] = True
     if args.dt is not None:
         if not args.dt > 0:
             raise AodiError(f"--dt must be > 0, got {args.dt}")

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import sys
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -388,8 +389,13 @@ def _damping(poles: Any) -> float:
     return float(-dom.real / abs(dom))
 
 
-def reproduce(out: Path, *, dt: float = DEFAULT_DT) -> dict[str, Any]:
-    """Compute Example A and write its figures, metrics and report into *out*."""
+def reproduce(out: Path, *, dt: float = DEFAULT_DT, progress: bool = False) -> dict[str, Any]:
+    """Compute Example A and write its figures, metrics and report into *out*.
+
+    *progress* prints a line on stderr before the computation (it takes about a second).
+    """
+    if progress:
+        print("rohrs: computing ...", file=sys.stderr)
     out.mkdir(parents=True, exist_ok=True)
     res = compute(dt=dt)
     sm = res.summary

@@ -12,11 +12,13 @@ with ``yd`` a unit step or ``sin t`` from ``t = 1`` s. Disturbance force
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from ..analysis import closed_loop_stability
 from ..analysis.stability import plant_is_stable
@@ -125,7 +127,15 @@ def compute(*, dt: float = DEFAULT_DT, progress: bool = False) -> TwoCartResults
     """Run every analysis, simulation and the tuning of Example B."""
     design = AODIDesign(primary_model(), lowpass(EPS, N))
     cases: dict[str, CaseResult] = {}
-    for name, (p, tau) in CASES.items():
+    bar = tqdm(
+        CASES.items(),
+        desc="two-cart cases",
+        unit="case",
+        disable=not progress,
+        leave=False,
+        file=sys.stderr,
+    )
+    for name, (p, tau) in bar:
         G = plant(p, tau=tau)
         s = summarize(design, G, t_final=T_FINAL, dt=dt, reference_start=REFERENCE_START)
         noise = _noise_run(design, p, tau, dt) if s.stability.stable else None
