@@ -22,6 +22,7 @@ from .analysis import (
     tracking_error_bound,
 )
 from .controller import AODIDesign, lowpass, minimum_filter_order
+from .delay import DelayedSystem
 from .errors import (
     AodiError,
     AssumptionError,
@@ -31,20 +32,24 @@ from .errors import (
     NumericalError,
     SignalError,
 )
+from .identification import SRIVC, approximate, select_order
 from .loop import ClosedLoop
 from .models import TransferFunction
 from .simulation import SimulationResult, simulate
 from .statespace import StateSpace
+from .tuning import tune
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "SRIVC",
     "AODIDesign",
     "AodiError",
     "AssumptionError",
     "ClosedLoop",
     "ConfigError",
     "DelayError",
+    "DelayedSystem",
     "ModelError",
     "NumericalError",
     "SignalError",
@@ -52,12 +57,15 @@ __all__ = [
     "StateSpace",
     "TransferFunction",
     "__version__",
+    "approximate",
     "closed_loop_stability",
     "lowpass",
     "minimum_filter_order",
     "relative_peak",
+    "select_order",
     "simulate",
     "small_gain",
     "stability_margins",
     "tracking_error_bound",
+    "tune",
 ]
