@@ -155,3 +155,21 @@ def test_bad_input(kwargs, t, u, y, err, match):
 def test_predict_before_fit():
     with pytest.raises(IdentificationError, match="fit"):
         SRIVC(n=1, m=0).predict([0.0, 1.0], [0.0, 1.0])
+
+
+def test_unknown_initial_conditions_are_handled_by_the_discarded_start():
+    # The record starts from a nonzero, unknown state: the free response decays like
+    # e^{-0.4 t}. Leaving out the first ten time constants (the default) keeps the estimate
+    # accurate; using every sample (discard=0) does not.
+    rng = np.random.default_rng(8)
+    dt = 0.005
+    t = np.arange(0, 150, dt)
+    u = _prbs(rng, t)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sysd = scipy.signal.cont2discrete(TRUE, dt, method="zoh")
+        y = scipy.signal.dlsim(sysd, u, x0=np.array([3.0, -2.0]))[1][:, 0]
+    est = SRIVC(n=2, m=1).fit(t, u, y)
+    np.testing.assert_allclose(est.theta_, THETA, rtol=1e-4)
+    naive = SRIVC(n=2, m=1, discard=0.0).fit(t, u, y)
+    assert np.max(np.abs(naive.theta_ / THETA - 1)) > 10 * np.max(np.abs(est.theta_ / THETA - 1))
