@@ -321,15 +321,18 @@ class SRIVC:
             xf = _filtered(x_hat, bank_foh)
             zeta = np.column_stack([-xf[:, n - 1 :: -1][:, :n], uf[:, m::-1]])
         target = yf[:, n]
-        lhs = zeta[k0:].T @ phi[k0:]
-        rhs = zeta[k0:].T @ target[k0:]
+        # equilibrate the columns (filtered derivatives differ by powers of the bandwidth)
+        scale = 1.0 / np.maximum(np.linalg.norm(phi[k0:], axis=0), 1e-300)
+        ps, zs = phi[k0:] * scale, zeta[k0:] * scale
+        lhs = zs.T @ ps
+        rhs = zs.T @ target[k0:]
         if np.linalg.cond(lhs) > 1e14:
             raise IdentificationError(
                 "the normal equations are singular: the input does not excite the model "
                 "(use a richer input, e.g. a PRBS or multisine) or the orders are too high"
             )
         self._last_zeta = zeta[k0:]
-        return np.asarray(np.linalg.solve(lhs, rhs), dtype=np.float64)
+        return np.asarray(np.linalg.solve(lhs, rhs) * scale, dtype=np.float64)
 
     def _finish(
         self,
