@@ -12,17 +12,19 @@ matrix (:func:`scipy.linalg.expm`), as ``scipy.signal.lsim`` does:
   samples, ``<= dt^2/8 max|r''|`` per step: at the default step
   ``dt = 1e-3`` s and the paper's references, the response matches the
   analytic (matrix-exponential) solution to better than ``1e-6`` relative.
-* **Delayed plant**, ``tau = m dt`` with ``m >= 1`` an integer: the plant input
-  over each step is ``u(t - tau)``, a stretch of the already computed control
-  history, taken as linear between its samples (method of steps with FOH
-  interpolation). A jump of ``u`` at ``t[0]`` (a step reference through a
-  biproper controller) is delayed exactly. The error is second order in
+* **Delayed plant**, ``tau = m dt`` with ``m >= 1`` an integer: the loop is a
+  :class:`~aodi.delay.DelayedSystem`; over each step its delayed input is
+  ``z(t - tau)`` (``z = u`` for an input delay, the actuator force for a delay
+  inside a state feedback), a stretch of the already computed history, taken
+  as linear between its samples (method of steps with FOH interpolation). A
+  jump of ``z`` at ``t[0]`` (a step reference through a biproper controller)
+  is delayed exactly. The error is second order in
   ``dt`` for continuous ``r`` and ``d``; tests compare with a
   method-of-steps solution by ``scipy.integrate.solve_ivp`` at ``rtol=1e-11``.
   A delay that is not a whole number of steps is rejected with the nearest
   steps that represent it (:class:`~aodi.errors.DelayError`).
 
-The plant input is taken at rest before ``t[0]`` (``u(t) = 0`` for
+The delayed signal is taken at rest before ``t[0]`` (``z(t) = 0`` for
 ``t < t[0]``), and all states start at zero. A response whose magnitude
 passes ``divergence_limit`` (or overflows) stops there and is flagged
 ``diverged``; no NaN reaches the result.
