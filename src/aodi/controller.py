@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import AssumptionError, ModelError
+from .limits import check_limit
 from .models import TransferFunction
 from .statespace import StateSpace, append, close_loop
 
@@ -55,7 +56,14 @@ def lowpass(eps: float, order: int = 1) -> TransferFunction:
         raise ModelError(f"filter time constant eps must be finite and > 0, got {eps!r}")
     if int(order) != order or order < 1:
         raise ModelError(f"filter order N must be an integer >= 1, got {order!r}")
-    den = np.poly(np.full(int(order), -1.0 / e))
+    check_limit("max_filter_order", order, "the filter order N")
+    with np.errstate(over="ignore", divide="ignore"):
+        den = np.poly(np.full(int(order), -1.0 / e))
+    if not np.all(np.isfinite(den)):
+        raise ModelError(
+            f"Q = 1/(eps s + 1)^{order} with eps = {e:g} overflows float64 (its pole is at "
+            f"{-1.0 / e:.3g}); choose a larger eps or a lower order, or rescale time"
+        )
     return TransferFunction([den[-1]], den)  # numerator == den(0): Q(0) = 1 to the last bit
 
 
@@ -129,6 +137,7 @@ class AODIDesign:
         n = minimum_filter_order(Gp) if order is None else order
         if int(n) != n or n < 1:
             raise ModelError(f"filter order N must be an integer >= 1, got {order!r}")
+        check_limit("max_filter_order", n, "the filter order N")
         if n < Gp.relative_degree:
             raise AssumptionError(
                 f"filter order N = {n} is below the relative degree of Gp "

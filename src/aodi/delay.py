@@ -214,6 +214,34 @@ class DelayedSystem:
         m_all = np.concatenate([top, bottom], axis=1)
         return np.asarray(np.linalg.det(m_all), dtype=np.complex128).reshape(np.shape(s))
 
+    def characteristic_log_derivative(self, s: ArrayLike) -> ComplexArray:
+        """``chi'(s) / chi(s) = trace(M(s)^-1 M'(s))``, ``M`` the matrix of :meth:`characteristic`.
+
+        ``M' = [[I, tau e B_z], [0, tau e D_zz]]``. The Newton step on ``chi`` is
+        ``-1 / (chi'/chi)``, computed without ever forming ``chi`` itself (which
+        over- or underflows far from the origin). Infinite where ``chi`` vanishes.
+        """
+        z = np.asarray(s, dtype=np.complex128).reshape(-1)
+        a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
+        n, k = a.shape[0], self.n_delay
+        e = np.exp(-z * self.tau)[:, None, None]
+        top = np.concatenate([z[:, None, None] * np.eye(n)[None] - a[None], -e * b_z[None]], axis=2)
+        bottom = np.concatenate(
+            [np.broadcast_to(-c_z, (z.size, k, n)), np.eye(k)[None] - e * d_zz[None]], axis=2
+        )
+        m_all = np.concatenate([top, bottom], axis=1)
+        dm = np.zeros_like(m_all)
+        dm[:, :n, :n] = np.eye(n)
+        dm[:, :n, n:] = self.tau * e * b_z[None]
+        dm[:, n:, n:] = self.tau * e * d_zz[None]
+        out = np.empty(z.size, dtype=np.complex128)
+        for i in range(z.size):
+            try:
+                out[i] = np.trace(np.linalg.solve(m_all[i], dm[i]))
+            except np.linalg.LinAlgError:
+                out[i] = np.inf
+        return out.reshape(np.shape(s))
+
     def corner_frequencies(self) -> NDArray[np.float64]:
         """Moduli and imaginary parts of the modes with the delay set to 0 and to infinity.
 

@@ -15,6 +15,7 @@ __all__ = [
     "DelayError",
     "ModelError",
     "NumericalError",
+    "ResourceLimitError",
     "SignalError",
 ]
 
@@ -53,3 +54,10 @@ class DelayError(AodiError, ValueError):
 
 class NumericalError(AodiError, RuntimeError):
     """A numerical computation failed to reach its stated accuracy."""
+
+
+class ResourceLimitError(AodiError, ValueError):
+    """A request would exceed a documented limit of :mod:`aodi.limits` (time, memory, size).
+
+    The message names the limit, the estimate and how to raise the limit.
+    """

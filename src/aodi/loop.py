@@ -74,6 +74,7 @@ INPUTS = ("r", "d")
 OUTPUTS = ("e", "u", "y", "d_l_hat")
 
 ComplexArray = NDArray[np.complex128]
+FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -228,3 +229,38 @@ class ClosedLoop:
     def poles(self) -> NDArray[np.complex128]:
         """Closed-loop poles (eigenvalues of the state-space form); delay-free loops only."""
         return self.state_space.poles()
+
+    # -- the unity-feedback form C G (a better-conditioned view of the same modes) ----------
+    @cached_property
+    def feedback_polynomials(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``(num_C, den_C, num_G, den_G)``: ``C = Q/((1 - Q) Gp)`` and the rational part of ``G``.
+
+        The modes of the loop are the poles of ``Gp`` (fixed modes of the observer)
+        and the zeros of ``den_C den_G + num_C num_G e^{-s tau}``. Only for plants
+        without a delay inside (a :class:`~aodi.delay.DelayedSystem` has none).
+        """
+        if isinstance(self.G, DelayedSystem):
+            raise DelayError("a plant with a delay inside has no rational numerator/denominator")
+        g = (
+            self.G
+            if isinstance(self.G, TransferFunction)
+            else TransferFunction.from_ss(self.G.select([0], [0]))
+        )
+        c = self.design.equivalent_controller
+        return c.num, c.den, g.num, g.den
+
+    @cached_property
+    def feedback_state_space(self) -> StateSpace:
+        """The loop ``u = C (r - y)`` with ``C`` realised minimally: input ``r``, output ``y``.
+
+        Its eigenvalues are the closed-loop poles without the fixed modes (the
+        poles of ``Gp``). The observer realisation carries those modes, which
+        makes it much more non-normal; eigenvalues are computed here. Delay-free
+        loops only.
+        """
+        if self.delay or isinstance(self.G, DelayedSystem):
+            raise DelayError("feedback_state_space is for delay-free loops")
+        c = self.design.equivalent_controller.to_ss()
+        g = self.G.to_ss() if isinstance(self.G, TransferFunction) else self.G.select([0], [0])
+        # inputs [e_c, u_g], outputs [u, y]: e_c = r - y, u_g = u
+        return close_loop(append(c, g), M=[[0.0, -1.0], [1.0, 0.0]], N=[[1.0], [0.0]]).balanced()

@@ -29,6 +29,7 @@ import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ModelError
+from .limits import check_limit
 from .statespace import StateSpace
 
 __all__ = ["TransferFunction", "as_coefficients"]
@@ -108,6 +109,7 @@ class TransferFunction:
         d = as_coefficients(den, "denominator")
         if d.size == 1 and d[0] == 0.0:
             raise ModelError("denominator is zero; a transfer function needs a nonzero denominator")
+        check_limit("max_model_order", d.size - 1, "a transfer function's denominator degree")
         if n.size > d.size and not (n.size == 1 or np.all(n == 0)):
             raise ModelError(
                 f"transfer function is improper: numerator degree {n.size - 1} exceeds "
@@ -115,8 +117,15 @@ class TransferFunction:
                 "handles) must be proper. Add poles or drop high-order numerator terms."
             )
         lead = d[0]
-        n = n / lead
-        d = d / lead
+        with np.errstate(over="ignore", divide="ignore"):
+            n = n / lead
+            d = d / lead
+        if not (np.all(np.isfinite(n)) and np.all(np.isfinite(d))):
+            raise ModelError(
+                f"dividing by the leading denominator coefficient {lead:.3g} overflows; the "
+                "coefficients span too many orders of magnitude for float64. Rescale s (time "
+                "units) or the gain"
+            )
         n.setflags(write=False)
         d.setflags(write=False)
         self._num: FloatArray = n
@@ -261,6 +270,14 @@ class TransferFunction:
     # -- conversions ------------------------------------------------------
     def to_ss(self) -> StateSpace:
         """A balanced state-space realisation of the rational part, delay carried along."""
+        if self.order == 0:  # a static gain has no states (tf2ss would invent one at s = 0)
+            return StateSpace(
+                np.zeros((0, 0)),
+                np.zeros((0, 1)),
+                np.zeros((1, 0)),
+                [[float(self._num[-1])]],
+                delay=self._delay,
+            )
         if self.is_zero:
             return StateSpace(
                 np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[0.0]], delay=self._delay

@@ -16,6 +16,9 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .errors import SignalError
+from .limits import check_limit
+
 __all__ = ["Signal", "filtered_sine", "filtered_step", "time_grid"]
 
 Signal = Callable[[NDArray[np.float64]], NDArray[np.float64]]
@@ -25,9 +28,33 @@ DEFAULT_DT = 1e-3
 
 
 def time_grid(t_final: float, dt: float = DEFAULT_DT, t0: float = 0.0) -> NDArray[np.float64]:
-    """A uniform grid ``t0, t0 + dt, ..., t_final`` (``t_final`` included when reachable)."""
-    n = round((t_final - t0) / dt)
-    return t0 + dt * np.arange(n + 1, dtype=np.float64)
+    """A uniform grid ``t0, t0 + dt, ..., t_final`` (``t_final`` included when reachable).
+
+    Raises SignalError for a step that is not finite and positive or an end not after
+    the start, and ResourceLimitError (before allocating) for more points than
+    :attr:`aodi.limits.Limits.max_samples`.
+
+    >>> time_grid(1.0, 0.25).tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    """
+    try:
+        tf, h, start = float(t_final), float(dt), float(t0)
+    except (TypeError, ValueError) as exc:
+        raise SignalError(
+            f"t_final, dt and t0 must be numbers, got {t_final!r}, {dt!r}, {t0!r}"
+        ) from exc
+    if not (np.isfinite(tf) and np.isfinite(start)):
+        raise SignalError(f"t_final and t0 must be finite, got {t_final!r} and {t0!r}")
+    if not (np.isfinite(h) and h > 0.0):
+        raise SignalError(f"the time step dt must be finite and > 0, got {dt!r}")
+    if not tf > start:
+        raise SignalError(f"t_final ({tf}) must be after t0 ({start})")
+    count = (tf - start) / h + 1
+    check_limit("max_samples", count, f"a time grid from {start:g} to {tf:g} s at dt = {h:g} s")
+    n = round((tf - start) / h)
+    if n < 1:
+        raise SignalError(f"dt = {h:g} s is longer than the span {tf - start:g} s")
+    return start + h * np.arange(n + 1, dtype=np.float64)
 
 
 def filtered_step(start: float = 1.0, amplitude: float = 1.0) -> Signal:

@@ -42,6 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .delay import DelayedSystem
 from .errors import DelayError, SignalError
+from .limits import check_limit
 from .loop import ClosedLoop
 from .statespace import StateSpace
 
@@ -177,9 +178,19 @@ def _delay_steps(tau: float, dt: float) -> int:
     return int(m)
 
 
+def _check_cost(sys: StateSpace | DelayedSystem, n_t: int) -> None:
+    """Refuse, before allocating, a run longer or larger than :mod:`aodi.limits` allows."""
+    rational = sys if isinstance(sys, StateSpace) else sys.H
+    check_limit("max_samples", n_t, "the simulation's number of time points")
+    # states, two copies of the forcing, outputs and the delay line, per time point
+    width = 2 * rational.n_states + rational.n_inputs + 2 * rational.n_outputs
+    check_limit("max_memory_bytes", 8.0 * n_t * width, "the simulation's arrays (bytes)")
+
+
 def _run(sys: StateSpace | DelayedSystem, dt: float, w: FloatArray) -> FloatArray:
     """Outputs at the samples for inputs *w* (``n_t x m``), from rest. See the module docstring."""
     n_t = w.shape[0]
+    _check_cost(sys, n_t)
     if isinstance(sys, StateSpace):
         phi, b0, b1 = foh_discretise(sys, dt)
         # x[k+1] = Phi x[k] + v[k]; the forcing v is computed for all k at once

@@ -27,6 +27,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ModelError
+from .limits import check_limit
 
 __all__ = ["StateSpace", "append", "close_loop"]
 
@@ -67,6 +68,7 @@ class StateSpace:
         n = a.shape[0]
         if a.shape != (n, n):
             raise ModelError(f"A must be square, got shape {a.shape}")
+        check_limit("max_model_order", n, "a state-space model's number of states")
         p, m = d.shape
         if b.shape != (n, m):
             raise ModelError(f"B has shape {b.shape} but should be {(n, m)} (states x inputs)")

@@ -19,13 +19,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..delay import DelayedSystem
+from ..limits import check_limit
 from ..models import TransferFunction
 from ..statespace import StateSpace
 
 Model = TransferFunction | StateSpace | DelayedSystem
 
-#: Upper bound on the number of linear points added to resolve a delay.
-MAX_DELAY_POINTS = 400_000
+#: How far above the span's top :func:`rolloff_frequency` may look (a factor).
+MAX_EXTENSION = 1e8
 
 
 def characteristic_frequencies(models: Iterable[Model]) -> NDArray[np.float64]:
@@ -64,10 +65,15 @@ def frequency_grid(
 ) -> NDArray[np.float64]:
     """A sorted grid of positive frequencies for *models*, resolving *delay*.
 
-    *delay_until* caps the linear delay grid (default: the top of the span).
+    *delay_until* ends the linear delay grid (default: the top of the span);
+    it may lie above the span, which then extends to it. Raises
+    ResourceLimitError if the delay grid needs more than
+    :attr:`aodi.limits.Limits.max_frequency_points` points.
     """
     models = list(models)
     lo, hi = frequency_span(models)
+    top = hi if delay_until is None else float(delay_until)
+    hi = max(hi, top)
     decades = np.log10(hi / lo)
     grid = [np.logspace(np.log10(lo), np.log10(hi), int(decades * points_per_decade) + 1)]
     corners = characteristic_frequencies(models)
@@ -75,9 +81,15 @@ def frequency_grid(
     grid.append(corners * (1 + 1e-3))
     grid.append(corners * (1 - 1e-3))
     if delay > 0:
-        top = hi if delay_until is None else min(hi, delay_until)
         step = np.pi / (16.0 * delay)
-        count = min(int(top / step) + 1, MAX_DELAY_POINTS)
+        needed = top / step + 1
+        check_limit(
+            "max_frequency_points",
+            needed,
+            f"resolving the {delay:g} s delay up to {top:.3g} rad/s "
+            f"(a point every {step:.3g} rad/s)",
+        )
+        count = int(needed)
         grid.append(np.linspace(step, count * step, count))
     w = np.unique(np.concatenate(grid))
     return w[w > 0]
@@ -89,15 +101,28 @@ def rolloff_frequency(
     *,
     level: float = 1e-6,
     factor: float = 10.0,
+    extend: bool = False,
 ) -> float:
-    """*factor* times the highest frequency of the span where ``magnitude(w) >= level``.
+    """*factor* times the highest frequency where ``magnitude(w) >= level``.
 
     Above it a delay can no longer change the value by more than *level*, so
-    a delay grid need not go further.
+    a delay grid need not go further. The search covers the span of
+    :func:`frequency_span`; with *extend*, while the magnitude is still above
+    *level* and falling at the top, it goes on decade by decade (up to
+    :data:`MAX_EXTENSION` times the span's top): a loop with a large gain rolls
+    off late, and a count of its unstable modes must look that far.
     """
     lo, hi = frequency_span(models)
     w = np.logspace(np.log10(lo), np.log10(hi), 2001)
-    above = np.flatnonzero(magnitude(w) >= level)
+    mag = magnitude(w)
+    ceiling = hi * MAX_EXTENSION
+    while extend and mag[-1] >= level and w[-1] < ceiling:
+        ext = np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 2, 201)[1:]
+        more = magnitude(ext)
+        w, mag = np.concatenate([w, ext]), np.concatenate([mag, more])
+        if not more[-1] < 0.5 * more[0]:  # not rolling off (a biproper or neutral channel)
+            break
+    above = np.flatnonzero(mag >= level)
     if above.size == 0:
         return lo
-    return float(min(hi, factor * w[above[-1]]))
+    return float(min(w[-1], factor * w[above[-1]]))

@@ -5,11 +5,19 @@ Theorem 1 of the paper asks that ``(1 - Q (1 - G Gp^-1))^-1`` be stable. With
 this is exactly closed-loop (internal) stability of ``u = C (r - y)``,
 ``y = G u + d``. Two methods give the verdict:
 
-* **Rational loop** (``G`` without delay): the eigenvalues of the closed-loop
-  state matrix (observer realisation), computed by LAPACK. The loop is
-  called stable if every eigenvalue has real part below
-  ``-1e-9 * max(1, max|lambda|)``, so that a pole on the imaginary axis
-  blurred by rounding is never called stable.
+* **Rational loop** (``G`` without delay): the eigenvalues of the balanced
+  closed-loop state matrix (observer realisation), computed by LAPACK, each
+  with its own rounding-error bound ``n eps_mach ||A||_1 / s_i``, where
+  ``s_i = |y_i^H x_i| / (||y_i|| ||x_i||)`` is the eigenvalue's reciprocal
+  condition number from its left and right eigenvectors (the first-order
+  bound of the LAPACK Users' Guide, section 4.8, with a factor ``n``). A
+  pole is decided by comparing its own real part with its own bound, never
+  with a threshold scaled by the largest eigenvalue: a very fast pole does
+  not make a slow, clearly stable one look marginal, and the verdict does not
+  change with units (gains or time scaled). The loop is *stable* if every
+  pole is left of the axis by more than its bound, *unstable* if one is right
+  of it by more, and otherwise *marginal* (a pole on the imaginary axis
+  within rounding), reported as not stable.
 * **Delayed loop**: the argument principle on the characteristic function
   ``chi(s)`` of the loop's exact delayed representation
   (:meth:`aodi.delay.DelayedSystem.characteristic`: a determinant in which
@@ -18,10 +26,17 @@ this is exactly closed-loop (internal) stability of ``u = C (r - y)``,
   ``Phi`` tends to one on the right half-plane's boundary at infinity. The
   number of closed-loop poles in the open right half-plane is
   ``Z = -(arg Phi(j inf) - arg Phi(0)) / pi``. The phase is unwrapped on a
-  grid that resolves the delay and is bisected until every step turns the
-  phase by less than ``pi / 8``; the count is therefore exact unless
+  grid that resolves the delay up to where the gain around the delay has
+  rolled off (however high that is) and is bisected until every step turns
+  the phase by less than ``pi / 8``; the count is therefore exact unless
   ``Phi`` passes within ``min_abs`` of the origin (a pole on, or within
-  rounding of, the imaginary axis), which is reported.
+  rounding of, the imaginary axis), which is reported. Beside the count, the
+  rightmost modes are located by Newton's method on the exact ``chi``,
+  started from the eigenvalues of a Pade approximation
+  (:func:`delayed_modes`). A strongly unstable loop whose count would need a
+  grid beyond :attr:`aodi.limits.Limits.max_frequency_points` is still
+  called unstable: the modes found by Newton in the right half-plane are
+  then a lower bound on the count (``count_exact = False``).
 
 The poles of ``Gp`` are fixed modes of the observer realisation; they are
 stable by assumption and listed in the verdict.
@@ -33,16 +48,25 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import NDArray
 
 from ..delay import DelayedSystem
-from ..errors import NumericalError
+from ..errors import NumericalError, ResourceLimitError
 from ..loop import ClosedLoop, Plant
 from ..models import TransferFunction
 from ..statespace import StateSpace
 from ._grid import Model, frequency_grid, frequency_span, rolloff_frequency
 
-__all__ = ["StabilityVerdict", "closed_loop_stability", "count_rhp_zeros", "plant_is_stable"]
+__all__ = [
+    "DelayedModes",
+    "StabilityVerdict",
+    "closed_loop_stability",
+    "count_rhp_zeros",
+    "delayed_modes",
+    "eigenvalue_bounds",
+    "plant_is_stable",
+]
 
 #: Largest phase step (rad) accepted between neighbouring samples.
 MAX_PHASE_STEP = np.pi / 8
@@ -53,6 +77,12 @@ MAX_REFINE_ROUNDS = 40
 #: phase of Phi by at most asin(0.1) = 0.1 rad and cannot encircle the origin, so the
 #: logarithmic grid and the pi/8 bisection rule suffice there.
 DELAY_GRID_LEVEL = 0.1
+#: Order of the Pade approximation whose eigenvalues start Newton's method.
+PADE_START_ORDER = 8
+#: How many of the rightmost Pade eigenvalues (upper half-plane) start Newton's method.
+NEWTON_STARTS = 12
+#: Newton's method on chi stops when the step is below this, relative to max(1, |s|).
+NEWTON_TOL = 1e-11
 
 
 @dataclass(frozen=True)
@@ -66,11 +96,15 @@ class StabilityVerdict:
     method
         ``"eigenvalues"`` (rational loop) or ``"argument-principle"`` (delay).
     unstable_poles
-        Number of closed-loop poles in the closed right half-plane.
+        Number of closed-loop poles in the closed right half-plane (including
+        poles on the axis within rounding); a lower bound if ``count_exact``
+        is False, ``-1`` where there are infinitely many.
     poles
         Closed-loop poles (rational loop only; ``None`` with a delay).
     max_real_part
-        Largest real part of the closed-loop poles (rational loop only).
+        Largest real part of the closed-loop poles: exact (to
+        ``max_real_part_error``) for a rational loop; for a delayed loop, of the
+        modes located by :func:`delayed_modes` (``None`` if none was found).
     fixed_modes
         Poles of ``Gp``: modes of the observer realisation that every loop keeps.
     min_abs
@@ -78,6 +112,17 @@ class StabilityVerdict:
         a small value means a pole close to the imaginary axis.
     reason
         One sentence saying why the loop is or is not stable.
+    max_real_part_error
+        Bound on the error of ``max_real_part``: the rounding bound of that
+        eigenvalue (rational loop) or the last Newton step (delayed loop).
+    rightmost
+        The pole (mode) with the largest real part, where known.
+    marginal
+        True if no pole is clearly right of the axis but one lies on it within
+        its rounding bound: the loop is at best marginally stable.
+    count_exact
+        False if ``unstable_poles`` is only a lower bound (a strongly unstable
+        delayed loop whose count would need too fine a grid).
     """
 
     stable: bool
@@ -88,30 +133,265 @@ class StabilityVerdict:
     fixed_modes: NDArray[np.complex128]
     min_abs: float | None
     reason: str
+    max_real_part_error: float | None = None
+    rightmost: complex | None = None
+    marginal: bool = False
+    count_exact: bool = True
+
+    @property
+    def decay_rate(self) -> float | None:
+        """``-max_real_part``: how fast the slowest mode decays (negative if unstable)."""
+        return None if self.max_real_part is None else -self.max_real_part
+
+
+def eigenvalue_bounds(A: NDArray[np.float64]) -> tuple[NDArray[np.complex128], NDArray[np.float64]]:
+    """Eigenvalues of *A* and a bound on the rounding error of each.
+
+    *A* is balanced first (:func:`scipy.linalg.matrix_balance`, which only
+    permutes and scales by powers of two, so the eigenvalues are unchanged).
+    The bound on ``|lambda_i - computed|`` is ``n eps_mach ||A_bal||_1 / s_i``
+    with ``s_i`` the reciprocal condition number of ``lambda_i`` (LAPACK Users'
+    Guide, section 4.8, times the dimension ``n`` for safety). It is the
+    eigenvalue's own: a well-conditioned slow eigenvalue keeps a small bound
+    beside a fast one.
+
+    >>> lam, err = eigenvalue_bounds(np.array([[-5e10, 0.0], [1.0, -4.0]]))
+    >>> sorted(lam.real.tolist())
+    [-50000000000.0, -4.0]
+    >>> bool(np.all(err < 1e-3))
+    True
+    """
+    a = np.asarray(A, dtype=np.float64)
+    n = a.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=np.complex128), np.zeros(0)
+    ab, _ = scipy.linalg.matrix_balance(a, permute=True, scale=True)
+    lam, vl, vr = scipy.linalg.eig(ab, left=True, right=True)
+    dots = np.abs(np.sum(np.conj(vl) * vr, axis=0))
+    norms = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
+    s = dots / np.maximum(norms, np.finfo(float).tiny)
+    with np.errstate(divide="ignore"):
+        err = n * np.finfo(float).eps * float(np.linalg.norm(ab, 1)) / s
+    return np.asarray(lam, dtype=np.complex128), np.asarray(err, dtype=np.float64)
 
 
 def closed_loop_stability(loop: ClosedLoop) -> StabilityVerdict:
-    """Exact stability verdict for *loop* (see the module docstring for the methods)."""
-    fixed = loop.design.Gp.poles()
-    sys = loop.system
-    if not isinstance(sys, DelayedSystem):
-        poles = loop.poles()
-        scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
-        threshold = -1e-9 * scale
-        max_re = float(np.max(poles.real)) if poles.size else -np.inf
-        n_bad = int(np.sum(poles.real >= threshold))
-        stable = n_bad == 0
-        reason = (
-            f"all {poles.size} closed-loop poles have negative real parts (max {max_re:.6g})"
-            if stable
-            else f"{n_bad} closed-loop pole(s) with real part >= {threshold:.1e} (max {max_re:.6g})"
-        )
-        return StabilityVerdict(stable, "eigenvalues", n_bad, poles, max_re, fixed, None, reason)
+    """Exact stability verdict for *loop* (see the module docstring for the methods).
 
-    if sys.is_neutral and sys.neutral_radius >= 1.0:
+    >>> from aodi.controller import AODIDesign
+    >>> G = TransferFunction([1e10], [1.0, 1.0])          # a plant in other units
+    >>> design = AODIDesign.from_eps(TransferFunction([2.0], [1.0, 4.0]), 0.1)
+    >>> v = closed_loop_stability(ClosedLoop(design, G))  # s^2 + (1 + 5e10) s + 2e11 (x (s + 4))
+    >>> v.stable, round(v.max_real_part, 6)
+    (True, -4.0)
+    """
+    fixed = loop.design.Gp.poles()
+    if isinstance(loop.system, DelayedSystem):
+        return _delayed_verdict(loop, fixed)
+    return _rational_verdict(loop, fixed)
+
+
+def _rational_characteristic(
+    loop: ClosedLoop,
+) -> tuple[
+    Callable[[NDArray[np.complex128]], NDArray[np.complex128]],
+    Callable[[NDArray[np.complex128]], NDArray[np.float64]],
+    int,
+]:
+    """``chi = den_C den_G + num_C num_G`` (factors evaluated apart), its term size, its degree."""
+    nc, dc, ng, dg = loop.feedback_polynomials
+
+    def chi(s: NDArray[np.complex128]) -> NDArray[np.complex128]:
+        return np.asarray(
+            np.polyval(dc, s) * np.polyval(dg, s) + np.polyval(nc, s) * np.polyval(ng, s),
+            dtype=np.complex128,
+        )
+
+    def size(s: NDArray[np.complex128]) -> NDArray[np.float64]:
+        return np.asarray(
+            np.abs(np.polyval(dc, s) * np.polyval(dg, s))
+            + np.abs(np.polyval(nc, s) * np.polyval(ng, s)),
+            dtype=np.float64,
+        )
+
+    return chi, size, dc.size - 1 + dg.size - 1
+
+
+#: ``min |chi| / (size of its terms)`` on the axis below which a zero counts as on the axis.
+AXIS_ROUNDING = 1e-11
+
+
+def _rational_verdict(loop: ClosedLoop, fixed: NDArray[np.complex128]) -> StabilityVerdict:
+    """Eigenvalues of the C-G loop, each against its own rounding bound, else argument principle.
+
+    The fixed modes (poles of ``Gp``) are added as they are: they are the roots
+    of ``Gp``'s own denominator, stable by assumption.
+    """
+    lam, err = eigenvalue_bounds(loop.feedback_state_space.A)
+    fixed_err = 4 * np.finfo(float).eps * np.maximum(np.abs(fixed), 1.0) * max(1, fixed.size)
+    poles = np.concatenate([lam, fixed])
+    err = np.concatenate([err, fixed_err])
+    method = "eigenvalues"
+    if poles.size == 0:
+        return StabilityVerdict(True, method, 0, poles, None, fixed, None, "the loop has no states")
+    i = int(np.argmax(poles.real))
+    max_re, max_err = float(poles.real[i]), float(err[i])
+    right = poles.real > err  # clearly unstable
+    unsure = np.abs(poles.real) <= err
+    if not np.any(unsure):
+        n_bad = int(np.sum(right))
+        if n_bad == 0:
+            margin = float(np.min(-poles.real - err))
+            reason = (
+                f"all {poles.size} closed-loop poles have negative real parts (max {max_re:.6g} "
+                f"+- {max_err:.1e}; every pole is left of the axis by at least {margin:.3g})"
+            )
+        else:
+            reason = (
+                f"{n_bad} closed-loop pole(s) in the right half-plane (max real part "
+                f"{max_re:.6g} +- {max_err:.1e})"
+            )
+        rightmost = complex(poles[i])
+        return StabilityVerdict(
+            n_bad == 0, method, n_bad, poles, max_re, fixed, None, reason, max_err, rightmost
+        )
+    # Some eigenvalue is too ill-conditioned to be placed by its own bound: count the
+    # zeros of chi in the right half-plane from its factors (a different algorithm).
+    chi, size, n = _rational_characteristic(loop)
+    # the closed-loop poles' own frequencies, so that the grid reaches past the fastest
+    models: list[Model] = [loop.design.Gp, loop.design.Q, loop.G, loop.feedback_state_space]
+    try:
+        count, min_abs, rel = argument_principle(chi, n, models, scale=size)
+    except NumericalError:
+        count, min_abs, rel = 0, 0.0, 0.0
+    if count > 0:
         return StabilityVerdict(
             False,
             "argument-principle",
+            count,
+            poles,
+            max_re,
+            fixed,
+            min_abs,
+            f"argument principle on den_C den_G + num_C num_G: {count} closed-loop pole(s) in the "
+            f"right half-plane (eigenvalues alone could not decide: max real part {max_re:.6g} "
+            f"+- {max_err:.1e})",
+            max_err,
+            complex(poles[i]),
+        )
+    if rel <= AXIS_ROUNDING:
+        j = int(np.flatnonzero(unsure)[0])
+        return StabilityVerdict(
+            False,
+            method,
+            int(np.sum(unsure | right)),
+            poles,
+            max_re,
+            fixed,
+            min_abs,
+            f"marginal: a closed-loop pole on the imaginary axis within rounding (e.g. "
+            f"{complex(poles[j]):.6g}); the loop is at best marginally stable",
+            max_err,
+            complex(poles[i]),
+            marginal=True,
+        )
+    return StabilityVerdict(
+        True,
+        "argument-principle",
+        0,
+        poles,
+        max_re,
+        fixed,
+        min_abs,
+        f"argument principle on den_C den_G + num_C num_G: no closed-loop pole in the right "
+        f"half-plane, and none within rounding of the axis (|chi| >= {rel:.1e} of its terms "
+        f"there); the eigenvalues put the rightmost pole at {max_re:.6g} (+- {max_err:.1e})",
+        max_err,
+        complex(poles[i]),
+    )
+
+
+@dataclass(frozen=True)
+class DelayedModes:
+    """Modes of a delayed system located by Newton's method on its exact ``chi``.
+
+    ``roots`` are distinct (conjugates included), sorted by decreasing real
+    part; ``errors`` the size of the last Newton step of each.
+    """
+
+    roots: NDArray[np.complex128]
+    errors: NDArray[np.float64]
+
+    @property
+    def rightmost(self) -> complex | None:
+        """The located mode with the largest real part (None if none converged)."""
+        return complex(self.roots[0]) if self.roots.size else None
+
+    def right_half_plane(self) -> int:
+        """How many located modes lie right of the axis by more than their error."""
+        return int(np.sum(self.roots.real > self.errors))
+
+
+def _newton(sys: DelayedSystem, s0: complex, max_iter: int = 60) -> tuple[complex, float] | None:
+    """Newton's method on ``chi`` via its logarithmic derivative; None if it does not converge."""
+    s = complex(s0)
+    for _ in range(max_iter):
+        with np.errstate(all="ignore"):
+            ld = complex(sys.characteristic_log_derivative(np.array([s]))[0])
+        if not np.isfinite(ld):
+            return (s, 0.0) if np.isinf(ld) else None  # chi vanishes exactly at s
+        if ld == 0:
+            return None
+        step = 1.0 / ld
+        s -= step
+        if not np.isfinite(s):
+            return None
+        if abs(step) <= NEWTON_TOL * max(1.0, abs(s)):
+            return s, float(abs(step))
+    return None
+
+
+def delayed_modes(sys: DelayedSystem, *, starts: int = NEWTON_STARTS) -> DelayedModes:
+    """The rightmost modes of a delayed system, by Newton's method on the exact ``chi``.
+
+    Started from the *starts* rightmost eigenvalues (upper half-plane and real
+    axis) of a Pade approximation of order :data:`PADE_START_ORDER`. Every
+    returned root is a zero of the exact characteristic function to the
+    Newton step reported; the set need not contain every mode, so the largest
+    real part is a lower bound on the spectral abscissa (equal to it in every
+    test against high-order Pade models).
+    """
+    approx = sys.pade(PADE_START_ORDER).poles()
+    approx = approx[approx.imag >= 0]
+    order = np.argsort(-approx.real)[:starts]
+    found: list[complex] = []
+    errs: list[float] = []
+    for s0 in approx[order]:
+        res = _newton(sys, complex(s0))
+        if res is None:
+            continue
+        root, err = res
+        for cand in (root, root.conjugate()) if abs(root.imag) > err else (complex(root.real),):
+            scale = max(1.0, abs(cand))
+            if all(abs(cand - f) > 1e-7 * scale for f in found):
+                found.append(cand)
+                errs.append(max(err, 1e-14 * scale))
+    if not found:
+        return DelayedModes(np.zeros(0, dtype=np.complex128), np.zeros(0))
+    roots = np.asarray(found, dtype=np.complex128)
+    idx = np.argsort(-roots.real, kind="stable")
+    return DelayedModes(roots[idx], np.asarray(errs)[idx])
+
+
+def _delayed_verdict(loop: ClosedLoop, fixed: NDArray[np.complex128]) -> StabilityVerdict:
+    """Argument-principle count, with Newton-located modes for the rightmost pole."""
+    sys = loop.system
+    assert isinstance(sys, DelayedSystem)
+    method = "argument-principle"
+    if sys.is_neutral and sys.neutral_radius >= 1.0:
+        return StabilityVerdict(
+            False,
+            method,
             -1,
             None,
             None,
@@ -120,15 +400,49 @@ def closed_loop_stability(loop: ClosedLoop) -> StabilityVerdict:
             f"neutral delay loop whose delayed signal feeds through to itself with gain "
             f"{sys.neutral_radius:.4g} >= 1: infinitely many poles on or to the right of the "
             "imaginary axis",
+            count_exact=False,
         )
-    count, min_abs = count_rhp_zeros(loop)
+    modes = delayed_modes(sys)
+    rm = modes.rightmost
+    max_re = None if rm is None else rm.real
+    max_err = None if rm is None else float(modes.errors[0])
+    where = "" if rm is None else f"; rightmost mode located at {rm:.6g}"
+    try:
+        count, min_abs = count_rhp_zeros(loop)
+    except (ResourceLimitError, NumericalError) as exc:
+        lower = modes.right_half_plane()
+        if lower == 0:
+            raise
+        return StabilityVerdict(
+            False,
+            method,
+            lower,
+            None,
+            max_re,
+            fixed,
+            None,
+            f"unstable: at least {lower} closed-loop mode(s) in the right half-plane, located by "
+            f"Newton's method on the exact characteristic function{where} (the exact count was "
+            f"not attempted: {exc})",
+            max_err,
+            rm,
+            count_exact=False,
+        )
+    if count == 0 and modes.right_half_plane() > 0:
+        raise NumericalError(
+            f"the argument principle found no unstable pole but Newton's method located "
+            f"{modes.right_half_plane()} mode(s) right of the axis{where}; the verdict is "
+            "unresolved"
+        )
     stable = count == 0
     reason = (
-        "argument principle: no closed-loop pole in the right half-plane"
+        f"argument principle: no closed-loop pole in the right half-plane{where}"
         if stable
-        else f"argument principle: {count} closed-loop pole(s) in the right half-plane"
+        else f"argument principle: {count} closed-loop pole(s) in the right half-plane{where}"
     )
-    return StabilityVerdict(stable, "argument-principle", count, None, None, fixed, min_abs, reason)
+    return StabilityVerdict(
+        stable, method, count, None, max_re, fixed, min_abs, reason, max_err, rm
+    )
 
 
 def plant_is_stable(G: Plant) -> bool:
@@ -161,7 +475,9 @@ def count_rhp_zeros(system: ClosedLoop | DelayedSystem) -> tuple[int, float]:
     """Number of modes in Re s > 0 of a loop or delayed system, and ``min |Phi|``.
 
     Raises NumericalError if the count is not an integer to within 0.45 (the
-    phase could not be resolved) or ``Phi`` vanishes on the grid.
+    phase could not be resolved) or ``Phi`` vanishes on the grid, and
+    ResourceLimitError if resolving the delay needs more frequency points than
+    :attr:`aodi.limits.Limits.max_frequency_points`.
     """
     if isinstance(system, ClosedLoop):
         sys = system.system
@@ -173,17 +489,39 @@ def count_rhp_zeros(system: ClosedLoop | DelayedSystem) -> tuple[int, float]:
         chi = system.characteristic
     if isinstance(sys, DelayedSystem):
         n, delay = sys.H.n_states, sys.tau
-        top = rolloff_frequency(_delay_channel_gain(sys), models, level=DELAY_GRID_LEVEL)
+        top = rolloff_frequency(
+            _delay_channel_gain(sys), models, level=DELAY_GRID_LEVEL, extend=True
+        )
     else:
         n, delay, top = sys.n_states, 0.0, None
+    count, min_abs, _ = argument_principle(chi, n, models, delay=delay, delay_until=top)
+    return count, min_abs
+
+
+def argument_principle(
+    chi: Callable[[NDArray[np.complex128]], NDArray[np.complex128]],
+    n: int,
+    models: list[Model],
+    *,
+    delay: float = 0.0,
+    delay_until: float | None = None,
+    scale: Callable[[NDArray[np.complex128]], NDArray[np.float64]] | None = None,
+) -> tuple[int, float, float]:
+    """Zeros in Re s > 0 of an entire function *chi* of degree *n* in ``s``, from its phase on jR.
+
+    Returns the count, ``min |Phi|`` on the final grid, and ``min |chi| / scale``
+    (``scale(s)`` the size of the terms that add up to ``chi(s)``; ``inf``
+    without *scale*): below about ``1e-12`` the axis passes within rounding
+    of a zero. See the module docstring for the method.
+    """
     lo, hi = frequency_span(models)
     w0 = max(float(np.sqrt(lo * hi)) * 1e-2, 1e-3)
 
     def phi(w: NDArray[np.float64]) -> NDArray[np.complex128]:
-        s = 1j * w
-        return np.asarray(chi(s.astype(np.complex128)) / (s + w0) ** n, dtype=np.complex128)
+        s = (1j * w).astype(np.complex128)
+        return np.asarray(chi(s) / (s + w0) ** n, dtype=np.complex128)
 
-    w = np.concatenate([[0.0], frequency_grid(models, delay=delay, delay_until=top)])
+    w = np.concatenate([[0.0], frequency_grid(models, delay=delay, delay_until=delay_until)])
     values = phi(w)
     for _ in range(MAX_REFINE_ROUNDS):
         steps = np.angle(values[1:] / values[:-1])
@@ -203,6 +541,10 @@ def count_rhp_zeros(system: ClosedLoop | DelayedSystem) -> tuple[int, float]:
     min_abs = float(np.min(np.abs(values)))
     if min_abs == 0.0 or not np.all(np.isfinite(values)):
         raise NumericalError("the characteristic function vanishes on the imaginary axis")
+    rel = np.inf
+    if scale is not None:
+        s_all = (1j * w).astype(np.complex128)
+        rel = float(np.min(np.abs(chi(s_all)) / np.maximum(scale(s_all), np.finfo(float).tiny)))
     total = float(np.sum(np.angle(values[1:] / values[:-1])))
     # Beyond the grid, Phi stays within a half-plane around its limit (checked on a
     # tail grid); the remaining turn is below pi/2, so rounding is exact.
@@ -219,4 +561,4 @@ def count_rhp_zeros(system: ClosedLoop | DelayedSystem) -> tuple[int, float]:
         raise NumericalError(
             f"argument principle gave a non-integer count {z:.3f}; the grid did not settle"
         )
-    return int(count), min_abs
+    return int(count), min_abs, rel

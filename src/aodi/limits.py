@@ -1,0 +1,114 @@
+"""Limits on the work one call may attempt, checked before anything is allocated.
+
+A simulation of ``1e9`` s at ``1e-12`` s steps, a filter of order ``1e18`` or
+a 700 000-coefficient polynomial cannot finish on any machine; without a
+check they end in a memory error after seconds, or in a hang. Every such
+request is refused up front with a :class:`~aodi.errors.ResourceLimitError`
+that names the limit, the estimate and the knob.
+
+The limits are a frozen :class:`Limits`; the ones in force come from
+:func:`current_limits` and can be changed for a block of code (and only
+there; the change is local to the thread or task) with :func:`override`:
+
+>>> from aodi.limits import current_limits, override
+>>> current_limits().max_samples
+20000000
+>>> with override(max_samples=10**8):
+...     current_limits().max_samples
+100000000
+>>> current_limits().max_samples
+20000000
+
+The defaults suit a machine with a few GB of memory: a simulation keeps
+about ``8 (n_states + 8)`` bytes per time point, so the default
+``max_samples`` (2e7: 20 000 s at the default 1 ms step) needs at most a few
+GB for the loops aodi builds.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+from collections.abc import Iterator
+from dataclasses import dataclass, fields, replace
+
+from .errors import ModelError, ResourceLimitError
+
+__all__ = ["Limits", "check_limit", "current_limits", "override"]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Upper bounds on the size of one computation.
+
+    Attributes
+    ----------
+    max_samples
+        Time points of one simulation (``t_final / dt + 1``), and of one time grid.
+    max_memory_bytes
+        Estimated memory of one simulation's arrays.
+    max_model_order
+        Degree of a transfer function's denominator (and states of a model).
+        Polynomials beyond a few dozen are numerically meaningless anyway;
+        interconnect in state space instead.
+    max_filter_order
+        ``N`` of the filter ``Q = 1 / (eps s + 1)^N``.
+    max_frequency_points
+        Points of one frequency grid (a long delay needs a fine linear grid).
+    max_l1_steps
+        Time steps of one L1-norm integration (Theorem 3).
+    """
+
+    max_samples: int = 20_000_000
+    max_memory_bytes: int = 4 * 1024**3
+    max_model_order: int = 300
+    max_filter_order: int = 40
+    max_frequency_points: int = 2_000_000
+    max_l1_steps: int = 20_000_000
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ModelError(f"limit {f.name} must be a positive integer, got {value!r}")
+
+
+_DEFAULT = Limits()
+_CURRENT: contextvars.ContextVar[Limits] = contextvars.ContextVar("aodi_limits")
+
+
+def current_limits() -> Limits:
+    """The limits in force here (the defaults unless inside :func:`override`)."""
+    return _CURRENT.get(_DEFAULT)
+
+
+@contextlib.contextmanager
+def override(**changes: int) -> Iterator[Limits]:
+    """Raise (or lower) limits inside a ``with`` block: ``with override(max_samples=10**8):``."""
+    known = {f.name for f in fields(Limits)}
+    unknown = sorted(set(changes) - known)
+    if unknown:
+        raise ModelError(f"unknown limit(s) {unknown}; the limits are {sorted(known)}")
+    token = _CURRENT.set(replace(current_limits(), **changes))
+    try:
+        yield current_limits()
+    finally:
+        _CURRENT.reset(token)
+
+
+def check_limit(name: str, needed: float, what: str) -> None:
+    """Raise ResourceLimitError if *needed* exceeds the limit *name*, naming the knob.
+
+    >>> check_limit("max_filter_order", 4, "the filter order N")   # within the limit: silent
+    >>> try:
+    ...     check_limit("max_filter_order", 1e18, "the filter order N")
+    ... except ResourceLimitError as exc:
+    ...     print(str(exc)[:60])
+    the filter order N needs 1e+18 but the limit max_filter_order
+    """
+    limit = getattr(current_limits(), name)
+    if not needed <= limit:  # also refuses NaN
+        raise ResourceLimitError(
+            f"{what} needs {needed:.4g} but the limit {name} is {limit}; reduce the request, "
+            f"or raise the limit with aodi.limits.override({name}=...)"
+        )
