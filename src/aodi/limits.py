@@ -103,7 +103,7 @@ def check_limit(name: str, needed: float, what: str) -> None:
     >>> try:
     ...     check_limit("max_filter_order", 1e18, "the filter order N")
     ... except ResourceLimitError as exc:
-    ...     print(str(exc)[:60])
+    ...     print(str(exc)[:61])
     the filter order N needs 1e+18 but the limit max_filter_order
     """
     limit = getattr(current_limits(), name)
