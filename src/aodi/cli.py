@@ -252,12 +252,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _verdict_lines(s: LoopSummary) -> list[str]:
     sg, st, m, b = s.small_gain, s.stability, s.margins, s.bound
-    t2 = "holds (< 1)" if sg.holds else "fails (>= 1)"
-    if not sg.applicable:
-        t2 += "; not applicable: G is unstable"
     dm = f"{m.delay_margin:.4g} s" if st.stable else "0 (the loop is already unstable)"
     lines = [
-        f"Theorem 2 (small gain): sup |(1 - G/Gp) Q| = {sg.peak:.6g} at {sg.omega:.4g} rad/s: {t2}",
+        f"Theorem 2 (small gain): {sg.reason}",
         f"Theorem 1 (exact, {st.method}): {'STABLE' if st.stable else 'UNSTABLE'}: {st.reason}",
         f"  margins: gain {m.gain_margin:.4g} ({m.gain_margin_db:.3g} dB) at "
         f"{m.phase_crossover:.4g} rad/s, phase {m.phase_margin:.4g} deg at "

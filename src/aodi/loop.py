@@ -114,16 +114,32 @@ class ClosedLoop:
         return self.G.delay
 
     # -- exact frequency responses ------------------------------------------
+    def _plant_fraction(self, w: NDArray[np.float64]) -> tuple[ComplexArray, ComplexArray]:
+        """``G(j w)`` as ``(numerator, denominator)``, finite at poles of a rational ``G``."""
+        G = self.G
+        if isinstance(G, DelayedSystem):
+            return plant_response(G, w), np.ones(w.shape, dtype=np.complex128)
+        tf = G if isinstance(G, TransferFunction) else TransferFunction.from_ss(G.select([0], [0]))
+        s = 1j * w
+        num = np.polyval(tf.num, s) * np.exp(-s * G.delay)
+        return np.asarray(num, dtype=np.complex128), np.asarray(
+            np.polyval(tf.den, s), dtype=np.complex128
+        )
+
     def frequency_response(self, omega: ArrayLike) -> dict[tuple[str, str], ComplexArray]:
-        """All closed-loop maps at *omega*, keyed ``(output, input)``, delay exact."""
+        """All closed-loop maps at *omega*, keyed ``(output, input)``, delay exact.
+
+        Evaluated with ``G = n_G / d_G`` multiplied out (``D_c d_G = (1 - Q) Gp d_G +
+        Q n_G``), so the maps stay finite at a pole of ``G`` on the axis (an integrator).
+        """
         w = np.asarray(omega, dtype=np.float64)
         gp = self.design.Gp.freqresp(w)
         q = self.design.Q.freqresp(w)
-        g = plant_response(self.G, w)
-        dc = (1.0 - q) * gp + q * g
-        p = (1.0 - q) * gp / dc
-        u_r = q / dc
-        y_r = g * q / dc
+        ng, dg = self._plant_fraction(w)
+        dc = (1.0 - q) * gp * dg + q * ng  # D_c d_G
+        p = (1.0 - q) * gp * dg / dc
+        u_r = q * dg / dc
+        y_r = ng * q / dc
         return {
             ("e", "r"): p,
             ("e", "d"): -p,
@@ -263,4 +279,6 @@ class ClosedLoop:
         c = self.design.equivalent_controller.to_ss()
         g = self.G.to_ss() if isinstance(self.G, TransferFunction) else self.G.select([0], [0])
         # inputs [e_c, u_g], outputs [u, y]: e_c = r - y, u_g = u
-        return close_loop(append(c, g), M=[[0.0, -1.0], [1.0, 0.0]], N=[[1.0], [0.0]]).balanced()
+        return close_loop(
+            append(c, g), M=[[0.0, -1.0], [1.0, 0.0]], N=[[1.0], [0.0]], outputs=[[0.0, 1.0]]
+        ).balanced()

@@ -92,11 +92,13 @@ def poles_json(poles: Iterable[complex]) -> list[list[float]]:
 def small_gain_json(res: SmallGainResult) -> dict[str, Any]:
     """The ``small_gain`` section of a metrics file."""
     return {
-        "peak": res.peak,
+        "peak": res.peak if res.bounded else None,  # JSON has no infinity
+        "unbounded": not res.bounded,
         "omega": res.omega,
         "holds": res.holds,
         "applicable": res.applicable,
         "rtol": res.rtol,
+        "reason": res.reason,
     }
 
 

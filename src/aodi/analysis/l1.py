@@ -9,18 +9,29 @@ the impulse response. A proper ``H`` with feed-through ``D`` has
 
 :func:`l1_norm` evaluates it without an ODE solver:
 
+* the modes are split into groups of similar speed (|lambda| more than
+  :data:`SPLIT_RATIO` apart) and decoupled exactly: an ordered real Schur
+  form (:func:`scipy.linalg.schur`) and a Sylvester equation per split
+  (:func:`scipy.linalg.solve_sylvester`), so ``h = sum_i C_i e^{A_i t} B_i``;
+* integration runs in stages, fastest group first. A stage steps all groups
+  still active with a step that resolves the fastest of them, and ends when a
+  rigorous bound on the rest of that group's contribution (below) is under its
+  share of ``rtol``; the group is then dropped (its bound is added to the
+  error) and the step grows to suit the next group. A stiff loop (poles at
+  -1e5 and -0.2) therefore costs thousands of steps, not billions;
 * ``x_k = e^{A t_k} B`` is propagated exactly with ``Phi = expm(A h)``
   (:func:`scipy.linalg.expm`), in vectorised blocks of precomputed powers;
 * the integral over each step is exact, ``C Gamma x_k`` with
   ``Gamma = int_0^h e^{A s} ds`` from one augmented matrix exponential;
 * where ``h(t)`` changes sign inside a step the root is found by
   :func:`scipy.optimize.brentq` and the two parts are integrated exactly;
-* the step ``h`` puts at least 16 samples on the fastest oscillation and
-  five on the fastest decay, so that sign changes are not stepped over;
-* the integration stops when a rigorous bound on the tail, from Carlson's
-  inequality ``int |f| <= sqrt(pi) (int f^2)^{1/4} (int t^2 f^2)^{1/4}`` with
-  both integrals from Lyapunov equations, is below ``rtol`` times the value.
-  The reported ``tail_bound`` is that bound.
+* the step puts at least 16 samples on the fastest active oscillation and
+  five on the fastest active decay, so that sign changes are not stepped over;
+* tails are bounded by Carlson's inequality
+  ``int |f| <= sqrt(pi) (int f^2)^{1/4} (int t^2 f^2)^{1/4}``, both integrals
+  from Lyapunov equations. The reported ``tail_bound`` is the sum of the
+  bounds of every dropped group and of the final tail; it is at most ``rtol``
+  times the value.
 """
 
 from __future__ import annotations
@@ -33,23 +44,31 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
 from ..errors import AssumptionError, DelayError, NumericalError
+from ..limits import check_limit, current_limits
 from ..loop import ClosedLoop
 from ..signals import time_grid
 from ..simulation import simulate
 from ..statespace import StateSpace
 from ._grid import characteristic_frequencies
+from .stability import closed_loop_stability
 
 __all__ = ["L1Result", "TrackingBound", "l1_norm", "l1_norm_delayed", "tracking_error_bound"]
 
 #: Number of steps propagated per vectorised block.
 BLOCK = 512
-#: Upper limit on the number of steps before giving up.
-MAX_STEPS = 4_000_000
+#: Groups of modes whose speeds (|lambda|) differ by more than this factor are split.
+SPLIT_RATIO = 30.0
+
+FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
 class L1Result:
-    """``||H||_L1`` with a bound on the neglected tail and the grid used."""
+    """``||H||_L1`` with a bound on the neglected tail and the grid used.
+
+    ``step`` is the smallest step used (the first stage's); ``horizon`` where
+    the integration stopped.
+    """
 
     value: float
     tail_bound: float
@@ -57,14 +76,138 @@ class L1Result:
     step: float
 
 
-def _carlson(x: NDArray[np.float64], w0: NDArray[np.float64], w2: NDArray[np.float64]) -> float:
+def _carlson(x: FloatArray, w0: FloatArray, w2: FloatArray) -> float:
     e0 = max(float(x @ w0 @ x), 0.0)
     e2 = max(float(x @ w2 @ x), 0.0)
     return float(np.sqrt(np.pi) * (e0 * e2) ** 0.25)
 
 
+@dataclass(frozen=True)
+class _Group:
+    """One group of modes: ``h_i(t) = c e^{a t} x(0)``, with its Carlson Gramians."""
+
+    a: FloatArray
+    c: FloatArray
+    w0: FloatArray
+    w2: FloatArray
+
+    @classmethod
+    def of(cls, a: FloatArray, c: FloatArray) -> _Group:
+        w0 = scipy.linalg.solve_continuous_lyapunov(a.T, -np.outer(c, c))
+        w1 = scipy.linalg.solve_continuous_lyapunov(a.T, -w0)
+        w2 = scipy.linalg.solve_continuous_lyapunov(a.T, -2.0 * w1)
+        return cls(a, c, w0, w2)
+
+    def tail(self, x: FloatArray) -> float:
+        return _carlson(x, self.w0, self.w2)
+
+
+def _split(
+    a: FloatArray, b: FloatArray, c: FloatArray
+) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
+    """Decouple the modes of ``(a, b, c)`` into groups of similar speed, fastest first.
+
+    Each split orders the real Schur form so that the faster modes lead and
+    removes the coupling block with a Sylvester equation; the transfer function
+    is unchanged (a similarity). If a split is too ill-conditioned to keep
+    ``c e^{at} b`` to rounding accuracy, the modes stay in one group.
+    """
+    lam = np.linalg.eigvals(a)
+    speeds = np.sort(np.abs(lam))[::-1]
+    cuts = [
+        float(np.sqrt(speeds[i] * speeds[i + 1]))
+        for i in range(speeds.size - 1)
+        if speeds[i + 1] > 0 and speeds[i] / speeds[i + 1] > SPLIT_RATIO
+    ]
+    groups: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    for cut in cuts:
+        t, z, k = scipy.linalg.schur(
+            a, output="real", sort=lambda re, im, c=cut: np.hypot(re, im) > c
+        )
+        if k == 0 or k == a.shape[0]:
+            continue
+        t11, t12, t22 = t[:k, :k], t[:k, k:], t[k:, k:]
+        x = scipy.linalg.solve_sylvester(t11, -t22, -t12)
+        bz, cz = z.T @ b, c @ z
+        b1, b2 = bz[:k] - x @ bz[k:], bz[k:]
+        c1, c2 = cz[:k], cz[:k] @ x + cz[k:]
+        if not _same_response(a, b, c, [(t11, b1, c1), (t22, b2, c2)]):
+            break
+        groups.append((t11, b1, c1))
+        a, b, c = t22, b2, c2
+    groups.append((a, b, c))
+    return groups
+
+
+def _same_response(
+    a: FloatArray,
+    b: FloatArray,
+    c: FloatArray,
+    parts: list[tuple[FloatArray, FloatArray, FloatArray]],
+) -> bool:
+    """True if the parts' Markov parameters and DC value add up to the whole's (to 1e-8)."""
+
+    def moments(aa: FloatArray, bb: FloatArray, cc: FloatArray) -> FloatArray:
+        return np.array([cc @ bb, cc @ aa @ bb, cc @ np.linalg.solve(aa, bb)])
+
+    whole = moments(a, b, c)
+    total = np.sum([moments(*p) for p in parts], axis=0)
+    scale = np.array([np.abs(c) @ np.abs(b), np.abs(c) @ np.abs(a) @ np.abs(b), abs(whole[2])])
+    return bool(np.all(np.abs(total - whole) <= 1e-8 * np.maximum(scale, 1e-300)))
+
+
+def _step_for(lam: NDArray[np.complex128]) -> float:
+    """A step with five samples on the fastest decay and 16 on the fastest oscillation."""
+    h = 0.2 / float(np.max(np.abs(lam)))
+    osc = float(np.max(np.abs(lam.imag)))
+    return min(h, np.pi / (8.0 * osc)) if osc > 0 else h
+
+
+class _Stepper:
+    """Exact stepping of ``x' = a x`` with the exact integral of ``c x`` over each step."""
+
+    def __init__(self, a: FloatArray, c: FloatArray, h: float) -> None:
+        n = a.shape[0]
+        self.a, self.c, self.h, self.n = a, c, h, n
+        phi, gamma = self.phi_gamma(h)
+        self.phi, self.cg = phi, c @ gamma
+        self.powers = np.empty((BLOCK, n, n))
+        self.powers[0] = phi
+        for j in range(1, BLOCK):
+            self.powers[j] = phi @ self.powers[j - 1]
+
+    def phi_gamma(self, tau: float) -> tuple[FloatArray, FloatArray]:
+        n = self.n
+        aug = np.zeros((2 * n, 2 * n))
+        aug[:n, :n] = self.a * tau
+        aug[:n, n:] = np.eye(n) * tau
+        e = scipy.linalg.expm(aug)
+        return e[:n, :n], e[:n, n:]
+
+    def block(self, x: FloatArray) -> tuple[float, FloatArray]:
+        """``int |c x(t)| dt`` over the next BLOCK steps, and the state at their end."""
+        c, h = self.c, self.h
+        xs = np.vstack([x, self.powers @ x])  # x_k, ..., x_{k+BLOCK}
+        p = xs @ c
+        seg = xs[:-1] @ self.cg  # exact integral of h(t) over each step
+        contrib = np.abs(seg)
+        for k in np.flatnonzero(p[:-1] * p[1:] < 0):
+            xk = xs[k]
+            f0, f1 = float(c @ xk), float(c @ self.phi @ xk)
+            if f0 * f1 >= 0:  # a rounding-level "change" (h(t) at the 1e-17 level): no split
+                continue
+            root = brentq(lambda s, xk=xk: float(c @ self.phi_gamma(s)[0] @ xk), 0.0, h, xtol=1e-15)
+            part = float(c @ self.phi_gamma(root)[1] @ xk)
+            contrib[k] = abs(part) + abs(seg[k] - part)
+        return float(np.sum(contrib)), xs[-1]
+
+
 def l1_norm(sys: StateSpace, *, rtol: float = 1e-9) -> L1Result:
     """``||H||_L1`` of a stable, delay-free SISO state-space model, to relative accuracy *rtol*.
+
+    See the module docstring for the method. Raises AssumptionError if the
+    system is not stable and ResourceLimitError past
+    :attr:`aodi.limits.Limits.max_l1_steps` steps.
 
     >>> sys = StateSpace([[-2.0]], [[1.0]], [[3.0]], [[0.5]])   # 0.5 + 3/(s+2)
     >>> round(l1_norm(sys).value, 9)                            # 0.5 + 3/2
@@ -76,71 +219,46 @@ def l1_norm(sys: StateSpace, *, rtol: float = 1e-9) -> L1Result:
         raise DelayError("l1_norm takes a delay-free system")
     sys = sys.balanced()
     d = abs(float(sys.D[0, 0]))
-    n = sys.n_states
-    if n == 0:
+    if sys.n_states == 0:
         return L1Result(d, 0.0, 0.0, 0.0)
-    a = np.asarray(sys.A)
-    b = np.asarray(sys.B)[:, 0]
-    c = np.asarray(sys.C)[0]
     lam = sys.poles()
     if np.max(lam.real) >= 0:
         raise AssumptionError(
             f"the system is not stable (a pole has real part {np.max(lam.real):.4g} >= 0); "
             "its L1 norm is infinite"
         )
-    fastest = float(np.max(np.abs(lam)))
-    osc = float(np.max(np.abs(lam.imag)))
-    h = 0.2 / fastest
-    if osc > 0:
-        h = min(h, np.pi / (8.0 * osc))
-
-    w0 = scipy.linalg.solve_continuous_lyapunov(a.T, -np.outer(c, c))
-    w1 = scipy.linalg.solve_continuous_lyapunov(a.T, -w0)
-    w2 = scipy.linalg.solve_continuous_lyapunov(a.T, -2.0 * w1)
-
-    aug = np.zeros((2 * n, 2 * n))
-    aug[:n, :n] = a
-    aug[:n, n:] = np.eye(n)
-
-    def phi_gamma(tau: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        e = scipy.linalg.expm(aug * tau)
-        return e[:n, :n], e[:n, n:]
-
-    phi, gamma = phi_gamma(h)
-    cg = c @ gamma
-    powers = np.empty((BLOCK, n, n))
-    powers[0] = phi
-    for j in range(1, BLOCK):
-        powers[j] = phi @ powers[j - 1]
-
-    total = d
-    x = b.copy()
+    parts = _split(np.asarray(sys.A), np.asarray(sys.B)[:, 0], np.asarray(sys.C)[0])
+    groups = [_Group.of(a, c) for a, _, c in parts]
+    states = [b.copy() for _, b, _ in parts]
+    share = rtol / (len(groups) + 1)
+    total, error, t, first_step = d, 0.0, 0.0, 0.0
     steps = 0
-    while True:
-        xs = np.vstack([x, powers @ x])  # x_k, ..., x_{k+BLOCK}
-        p = xs @ c
-        seg = xs[:-1] @ cg  # exact integral of h(t) over each step
-        change = np.flatnonzero(p[:-1] * p[1:] < 0)
-        contrib = np.abs(seg)
-        for k in change:
-            xk = xs[k]
-            f0, f1 = float(c @ xk), float(c @ phi_gamma(h)[0] @ xk)
-            if f0 * f1 >= 0:  # a rounding-level "change" (h(t) at the 1e-17 level): no split
-                continue
-            root = brentq(lambda s, xk=xk: float(c @ phi_gamma(s)[0] @ xk), 0.0, h, xtol=1e-15)
-            part = float(c @ phi_gamma(root)[1] @ xk)
-            contrib[k] = abs(part) + abs(seg[k] - part)
-        total += float(np.sum(contrib))
-        x = xs[-1]
-        steps += BLOCK
-        tail = _carlson(x, w0, w2)
-        if tail <= rtol * max(total, np.finfo(float).tiny):
-            return L1Result(total, tail, steps * h, h)
-        if steps >= MAX_STEPS:
-            raise NumericalError(
-                f"L1 norm did not converge within {MAX_STEPS} steps of {h:.3g} s "
-                f"(tail bound {tail:.3g}); the system may be nearly unstable"
+    for j in range(len(groups)):
+        active = groups[j:]
+        a = scipy.linalg.block_diag(*(g.a for g in active))
+        c = np.concatenate([g.c for g in active])
+        h = _step_for(np.linalg.eigvals(a))
+        first_step = first_step or h
+        stepper = _Stepper(a, c, h)
+        x = np.concatenate(states[j:])
+        sizes = np.cumsum([0] + [g.a.shape[0] for g in active])
+        while True:
+            part, x = stepper.block(x)
+            total += part
+            t += BLOCK * h
+            steps += BLOCK
+            tail = active[0].tail(x[: sizes[1]])  # what the leading group has still to add
+            if tail <= share * max(total, np.finfo(float).tiny):
+                break
+            check_limit(
+                "max_l1_steps", steps, "the L1-norm integration (the loop may be nearly unstable)"
             )
+        error += tail
+        for i in range(j, len(groups)):
+            states[i] = x[sizes[i - j] : sizes[i - j + 1]]
+    if error > rtol * total:  # cannot happen with the shares above; kept as a guard
+        raise NumericalError(f"L1 norm: error bound {error:.3g} exceeds rtol {rtol:g}")
+    return L1Result(total, error, t, first_step)
 
 
 @dataclass(frozen=True)
@@ -206,7 +324,7 @@ def l1_norm_delayed(loop: ClosedLoop, *, rtol: float = 1e-6) -> L1Result:
             last = float(np.sum(variation[int(0.75 * variation.size) :]))
             values.append((total, last))
         (coarse, _), (fine, last) = values
-        if last <= rtol * fine or horizon * 2 / (dt / 2) > MAX_STEPS:
+        if last <= rtol * fine or horizon * 2 / (dt / 2) > current_limits().max_l1_steps:
             if last > rtol * fine:
                 raise NumericalError(
                     f"L1 norm of the delayed loop did not settle within {horizon:g} s; "
@@ -219,19 +337,23 @@ def l1_norm_delayed(loop: ClosedLoop, *, rtol: float = 1e-6) -> L1Result:
 def tracking_error_bound(loop: ClosedLoop, *, rtol: float = 1e-9) -> TrackingBound:
     """``||P||_L1`` (Definition 1, feed-through included) and ``P(0)`` for a stable loop.
 
-    A delay-free loop uses :func:`l1_norm` (relative accuracy *rtol*); a
-    delayed one :func:`l1_norm_delayed`, whose error estimate is returned as
-    ``tail_bound``. Raises AssumptionError if the loop is unstable (Theorem 3
-    presupposes Theorem 1 or 2).
+    A delay-free loop uses :func:`l1_norm` (relative accuracy *rtol*) on
+    ``P = 1 - T`` realised from the unity-feedback loop
+    (:attr:`~aodi.loop.ClosedLoop.feedback_state_space`: the same transfer
+    function as the observer form without its fixed modes, and much better
+    conditioned); a delayed one :func:`l1_norm_delayed`, whose error estimate
+    is returned as ``tail_bound``. Raises AssumptionError if the loop is
+    unstable (Theorem 3 presupposes Theorem 1 or 2).
     """
     p_dc = float(abs(loop.sensitivity(np.array([0.0]))[0]))
     if loop.delay:
         res = l1_norm_delayed(loop, rtol=max(rtol, 1e-6))
         return TrackingBound(res.value, res.tail_bound, p_dc)
-    p = loop.state_space.select([0], [0])
-    if not p.is_stable:
+    if not closed_loop_stability(loop).stable:
         raise AssumptionError(
             "the closed loop is unstable, so ||P||_L1 is infinite and Theorem 3 gives no bound"
         )
+    t = loop.feedback_state_space  # r -> y
+    p = StateSpace(t.A, t.B, -t.C, 1.0 - t.D)  # e = r - y
     res = l1_norm(p, rtol=rtol)
     return TrackingBound(res.value, res.tail_bound, p_dc)

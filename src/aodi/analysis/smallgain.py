@@ -15,6 +15,11 @@ The supremum is computed by :func:`peak_magnitude`:
    stated relative accuracy of ``1e-6``;
 3. compare with ``w = 0`` and with the value at the top of the grid, where a
    strictly proper ``Q`` has rolled ``|H|`` off.
+
+A plant with a pole on the imaginary axis (an integrator, an undamped mode)
+makes ``|H|`` unbounded there: the peak is reported as ``inf`` at that
+frequency, and Theorem 2 as not applicable (it needs a stable ``G``), with
+the reason; never NaN.
 """
 
 from __future__ import annotations
@@ -27,7 +32,10 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
 from ..controller import AODIDesign
+from ..delay import DelayedSystem
+from ..errors import NumericalError
 from ..loop import Plant, plant_response
+from ..models import TransferFunction
 from ._grid import Model, frequency_grid, rolloff_frequency
 from .stability import plant_is_stable
 
@@ -53,7 +61,9 @@ class SmallGainResult:
 
     ``holds`` is ``peak < 1``; ``applicable`` says whether the theorem's
     other hypotheses hold (``G`` stable: without it the condition proves
-    nothing, whatever the peak).
+    nothing, whatever the peak). ``peak`` is ``inf`` when ``G`` has a pole on
+    the imaginary axis (at ``omega``); ``reason`` says in one sentence what the
+    result means.
     """
 
     peak: float
@@ -61,6 +71,12 @@ class SmallGainResult:
     holds: bool
     applicable: bool
     rtol: float = PEAK_RTOL
+    reason: str = ""
+
+    @property
+    def bounded(self) -> bool:
+        """False if the peak is infinite (``G`` has a pole on the imaginary axis)."""
+        return bool(np.isfinite(self.peak))
 
     @property
     def proves_stability(self) -> bool:
@@ -85,11 +101,19 @@ def peak_magnitude(
     (0.989949, 5.025189)
     """
     w = np.asarray(grid, dtype=np.float64)
-    mag = np.abs(response(w))
-    if not np.all(np.isfinite(mag)):
-        bad = w[~np.isfinite(mag)]
-        raise ValueError(f"response is not finite at w = {bad[:3]} rad/s")
-    dc = float(np.abs(response(np.array([0.0])))[0])
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        mag = np.abs(response(w))
+        dc = float(np.abs(response(np.array([0.0])))[0])
+    if np.isnan(dc) or np.any(np.isnan(mag)):
+        bad = w[np.isnan(mag)] if np.any(np.isnan(mag)) else np.array([0.0])
+        raise NumericalError(
+            f"the response is undefined (0/0) at w = {bad[:3]} rad/s; cancel the common "
+            "factor of its numerator and denominator"
+        )
+    if np.isinf(dc):
+        return PeakResult(np.inf, 0.0)
+    if np.any(np.isinf(mag)):
+        return PeakResult(np.inf, float(w[np.isinf(mag)][0]))
     best = PeakResult(dc, 0.0)
     if mag.size < 3:
         return best
@@ -132,6 +156,60 @@ def _grid_for(design: AODIDesign, G: Plant) -> NDArray[np.float64]:
     return frequency_grid(models, delay=G.delay, delay_until=top)
 
 
+def _axis_pole_frequency(G: Plant) -> float | None:
+    """The lowest ``|Im p|`` of a pole of ``G`` on the imaginary axis, None if there is none.
+
+    A pole counts as on the axis if its real part is within ``1e-10 |p|`` of zero
+    (its own size, so the test does not depend on units); an exact integrator
+    has ``p = 0``.
+    """
+    if isinstance(G, DelayedSystem):
+        return None  # detected from the response on the grid instead
+    poles = G.rational().poles() if isinstance(G, TransferFunction) else G.poles()
+    on = np.abs(poles.real) <= 1e-10 * np.abs(poles)
+    return float(np.min(np.abs(poles.imag[on]))) if np.any(on) else None
+
+
+def _verdict(res: PeakResult, G: Plant, what: str) -> SmallGainResult:
+    """The SmallGainResult for a peak *res* of *what*, with its reason."""
+    stable = plant_is_stable(G)
+    axis = _axis_pole_frequency(G)
+    if axis is not None:
+        return SmallGainResult(
+            np.inf,
+            axis,
+            False,
+            False,
+            reason=(
+                f"G has a pole on the imaginary axis at w = {axis:.6g} rad/s, where {what} is "
+                "unbounded; Theorem 2 needs a stable G and does not apply (use the exact "
+                "closed-loop verdict of Theorem 1)"
+            ),
+        )
+    if not np.isfinite(res.peak):
+        return SmallGainResult(
+            np.inf,
+            res.omega,
+            False,
+            False,
+            reason=f"{what} is unbounded at w = {res.omega:.6g} rad/s; Theorem 2 does not apply",
+        )
+    holds = res.peak < 1.0
+    if not stable:
+        reason = (
+            f"G is unstable, so Theorem 2 does not apply whatever the peak (sup {what} = "
+            f"{res.peak:.6g} at w = {res.omega:.6g} rad/s); use the exact verdict of Theorem 1"
+        )
+    elif holds:
+        reason = f"sup {what} = {res.peak:.6g} < 1 at w = {res.omega:.6g} rad/s: the loop is stable"
+    else:
+        reason = (
+            f"sup {what} = {res.peak:.6g} >= 1 at w = {res.omega:.6g} rad/s: the small-gain "
+            "test is inconclusive (Theorem 1 decides)"
+        )
+    return SmallGainResult(res.peak, res.omega, holds, stable, reason=reason)
+
+
 def small_gain(design: AODIDesign, G: Plant) -> SmallGainResult:
     """Theorem 2: ``sup_w |(1 - G Gp^-1) Q (j w)|`` and whether it is below one.
 
@@ -146,8 +224,10 @@ def small_gain(design: AODIDesign, G: Plant) -> SmallGainResult:
     def h(w: NDArray[np.float64]) -> NDArray[np.complex128]:
         return (1.0 - plant_response(G, w) / design.Gp.freqresp(w)) * design.Q.freqresp(w)
 
+    if _axis_pole_frequency(G) is not None:
+        return _verdict(PeakResult(np.inf, 0.0), G, "|(1 - G Gp^-1) Q|")
     res = peak_magnitude(h, _grid_for(design, G))
-    return SmallGainResult(res.peak, res.omega, res.peak < 1.0, plant_is_stable(G))
+    return _verdict(res, G, "|(1 - G Gp^-1) Q|")
 
 
 def relative_peak(design: AODIDesign, G: Plant) -> SmallGainResult:
@@ -161,5 +241,7 @@ def relative_peak(design: AODIDesign, G: Plant) -> SmallGainResult:
         gp = design.Gp.freqresp(w)
         return (plant_response(G, w) - gp) / gp * design.Q.freqresp(w)
 
+    if _axis_pole_frequency(G) is not None:
+        return _verdict(PeakResult(np.inf, 0.0), G, "|Delta Q|")
     res = peak_magnitude(dq, _grid_for(design, G))
-    return SmallGainResult(res.peak, res.omega, res.peak < 1.0, plant_is_stable(G))
+    return _verdict(res, G, "|Delta Q|")
