@@ -36,21 +36,23 @@ the impulse response. A proper ``H`` with feed-through ``D`` has
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
+from ..delay import DelayedSystem
 from ..errors import AssumptionError, DelayError, NumericalError
-from ..limits import check_limit, current_limits
+from ..limits import check_limit
 from ..loop import ClosedLoop
 from ..signals import time_grid
 from ..simulation import simulate
 from ..statespace import StateSpace
 from ._grid import characteristic_frequencies
-from .stability import closed_loop_stability
+from .stability import closed_loop_stability, delayed_modes
 
 __all__ = ["L1Result", "TrackingBound", "l1_norm", "l1_norm_delayed", "tracking_error_bound"]
 
@@ -184,21 +186,64 @@ class _Stepper:
         e = scipy.linalg.expm(aug)
         return e[:n, :n], e[:n, n:]
 
+    def value(self, xk: FloatArray, s: float) -> float:
+        """``c e^{a s} x_k``."""
+        return float(self.c @ self.phi_gamma(s)[0] @ xk)
+
+    def _split(self, xk: FloatArray, cuts: list[float], whole: float) -> float:
+        """``int |c x|`` over one step whose sign changes at *cuts* (sorted, inside the step)."""
+        ints = [float(self.c @ self.phi_gamma(s)[1] @ xk) for s in cuts]  # int_0^s
+        edges = [0.0, *ints, whole]
+        return float(sum(abs(b - a) for a, b in itertools.pairwise(edges)))
+
+    def _dip(self, xk: FloatArray, sign: float) -> list[float]:
+        """The two roots of a dip through zero inside a step whose ends have one *sign*."""
+        h = self.h
+        res = minimize_scalar(
+            lambda s: sign * self.value(xk, s),
+            bounds=(0.0, h),
+            method="bounded",
+            options={"xatol": 1e-14 * max(h, 1e-300)},
+        )
+        if not res.fun < 0:
+            return []
+        t_min = float(res.x)
+        return [
+            brentq(lambda s: self.value(xk, s), 0.0, t_min, xtol=1e-16),
+            brentq(lambda s: self.value(xk, s), t_min, h, xtol=1e-16),
+        ]
+
     def block(self, x: FloatArray) -> tuple[float, FloatArray]:
-        """``int |c x(t)| dt`` over the next BLOCK steps, and the state at their end."""
+        """``int |c x(t)| dt`` over the next BLOCK steps, and the state at their end.
+
+        A sign change between samples is located by brentq. Two changes inside
+        one step (a shallow dip through zero, whose ends have the same sign) are
+        looked for wherever the samples head towards zero and turn within the
+        step, and the curvature could reach zero: ``min(|p_k|, |p_{k+1}|) <=
+        h^2 max|p''|``; the minimum is then located by Brent's method.
+        """
         c, h = self.c, self.h
         xs = np.vstack([x, self.powers @ x])  # x_k, ..., x_{k+BLOCK}
         p = xs @ c
+        dp = xs @ (c @ self.a)
+        ddp = xs @ (c @ self.a @ self.a)
         seg = xs[:-1] @ self.cg  # exact integral of h(t) over each step
         contrib = np.abs(seg)
         for k in np.flatnonzero(p[:-1] * p[1:] < 0):
             xk = xs[k]
-            f0, f1 = float(c @ xk), float(c @ self.phi @ xk)
-            if f0 * f1 >= 0:  # a rounding-level "change" (h(t) at the 1e-17 level): no split
+            if self.value(xk, 0.0) * self.value(xk, h) >= 0:  # rounding-level "change"
                 continue
-            root = brentq(lambda s, xk=xk: float(c @ self.phi_gamma(s)[0] @ xk), 0.0, h, xtol=1e-15)
-            part = float(c @ self.phi_gamma(root)[1] @ xk)
-            contrib[k] = abs(part) + abs(seg[k] - part)
+            root = brentq(lambda s, xk=xk: self.value(xk, s), 0.0, h, xtol=1e-15)
+            contrib[k] = self._split(xk, [root], float(seg[k]))
+        same = p[:-1] * p[1:] > 0
+        turning = (dp[:-1] * np.sign(p[:-1]) < 0) & (dp[1:] * np.sign(p[1:]) > 0)
+        near = np.minimum(np.abs(p[:-1]), np.abs(p[1:])) <= h * h * np.maximum(
+            np.abs(ddp[:-1]), np.abs(ddp[1:])
+        )
+        for k in np.flatnonzero(same & turning & near):
+            cuts = self._dip(xs[k], float(np.sign(p[k])))
+            if cuts:
+                contrib[k] = self._split(xs[k], cuts, float(seg[k]))
         return float(np.sum(contrib)), xs[-1]
 
 
@@ -303,6 +348,13 @@ def l1_norm_delayed(loop: ClosedLoop, *, rtol: float = 1e-6) -> L1Result:
     ``tail_bound`` holds the estimated error: the difference between the two
     step sizes plus the last quarter's contribution.
 
+    The first horizon is long enough for the slowest located mode
+    (:func:`~aodi.analysis.stability.delayed_modes`) to decay by ``rtol``
+    twice over, so that a slow loop is not restarted again and again; the
+    cost (steps at ``dt`` and ``dt / 2``) is checked against
+    :attr:`aodi.limits.Limits.max_l1_steps` before each run, and a
+    ResourceLimitError names it.
+
     The loop must be stable (check with :func:`closed_loop_stability` first);
     a response that diverges raises AssumptionError.
     """
@@ -310,7 +362,18 @@ def l1_norm_delayed(loop: ClosedLoop, *, rtol: float = 1e-6) -> L1Result:
     dt0 = min(1e-3, 0.02 / max(fastest, 1e-12))
     dt = loop.delay / int(np.ceil(loop.delay / dt0)) if loop.delay else dt0
     horizon = max(20.0, 200.0 * loop.delay)
+    sys = loop.system
+    if isinstance(sys, DelayedSystem):
+        slowest = delayed_modes(sys).rightmost
+        if slowest is not None and slowest.real < 0:
+            horizon = max(horizon, 2.0 * np.log(1.0 / rtol) / -slowest.real)
     while True:
+        check_limit(
+            "max_l1_steps",
+            3.0 * horizon / dt,
+            f"the delayed loop's L1 norm (step responses over {horizon:.3g} s at dt = {dt:.3g} "
+            "and dt/2)",
+        )
         values = []
         for h in (dt, dt / 2):
             res = simulate(loop, time_grid(horizon, h), 1.0)
@@ -324,12 +387,7 @@ def l1_norm_delayed(loop: ClosedLoop, *, rtol: float = 1e-6) -> L1Result:
             last = float(np.sum(variation[int(0.75 * variation.size) :]))
             values.append((total, last))
         (coarse, _), (fine, last) = values
-        if last <= rtol * fine or horizon * 2 / (dt / 2) > current_limits().max_l1_steps:
-            if last > rtol * fine:
-                raise NumericalError(
-                    f"L1 norm of the delayed loop did not settle within {horizon:g} s; "
-                    "the loop may be nearly unstable"
-                )
+        if last <= rtol * fine:
             return L1Result(fine, abs(fine - coarse) + last, horizon, dt / 2)
         horizon *= 2
 

@@ -524,6 +524,8 @@ def argument_principle(
     w = np.concatenate([[0.0], frequency_grid(models, delay=delay, delay_until=delay_until)])
     values = phi(w)
     for _ in range(MAX_REFINE_ROUNDS):
+        if not np.all(values != 0):
+            raise NumericalError("the characteristic function vanishes on the imaginary axis")
         steps = np.angle(values[1:] / values[:-1])
         bad = np.flatnonzero(np.abs(steps) > MAX_PHASE_STEP)
         if bad.size == 0:
