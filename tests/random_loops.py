@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import control
 import numpy as np
 
 from aodi.controller import AODIDesign, minimum_filter_order
@@ -114,3 +115,23 @@ def scaled_time(case: Case, a: float) -> Case:
         return TransferFunction.from_zpk(z, p, gain, tf.delay / a)
 
     return Case(case.seed, AODIDesign(at(case.design.Gp), at(case.design.Q)), at(case.G))
+
+
+#: Pade order of the independent delayed check; its error is far below the pole spacing.
+PADE_ORDER = 12
+
+
+def python_control_poles(c: Case) -> np.ndarray:
+    """Closed-loop poles by python-control alone (Pade for the delay), fixed modes included.
+
+    python-control's own ``tf``, ``ss``, product and ``feedback`` of ``C = Q/((1-Q) Gp)``
+    and ``G``, then the poles of ``Gp`` (the observer's fixed modes).
+    """
+    k = c.design.equivalent_controller
+    C = control.ss(control.tf(k.num, k.den))
+    G = control.ss(control.tf(c.G.num, c.G.den))
+    if c.delay:
+        n, d = control.pade(c.delay, PADE_ORDER)
+        G = G * control.ss(control.tf(n, d))
+    loop = control.feedback(C * G, 1)
+    return np.concatenate([control.poles(loop), c.design.Gp.poles()])

@@ -151,3 +151,54 @@ def test_unstable_loop_is_reported_not_hidden(tmp_path, capsys):
     assert data["closed_loop"]["margins"]["delay_margin"] == 0.0
     assert data["responses"]["step"]["diverged"] is True
     assert data["responses"]["t_final"] == 5.0
+
+
+MARGINAL = """
+[plant]
+num = [1.0]
+den = {den}
+[primary]
+num = [1.0]
+den = {gp}
+[filter]
+eps = 0.1
+[simulation]
+t_final = 5.0
+"""
+
+
+@pytest.mark.parametrize(
+    ("den", "gp", "omega"),
+    [("[1.0, 0.0]", "[1.0, 1.0]", 0.0), ("[1.0, 0.0, 1.0]", "[1.0, 2.0, 1.0]", 1.0)],
+    ids=["integrator", "undamped"],
+)
+def test_plants_with_poles_on_the_axis_get_answers(tmp_path, capsys, den, gp, omega):
+    # issue 7: G = 1/s and G = 1/(s^2 + 1) used to end in a traceback (NaN, ValueError)
+    cfg = _write(tmp_path, MARGINAL.format(den=den, gp=gp))
+    assert main(["analyze", str(cfg), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    sg = data["small_gain"]
+    assert sg["peak"] is None and sg["unbounded"] and sg["omega"] == omega
+    assert not sg["applicable"] and "imaginary axis" in sg["reason"]
+    # both loops are stable (test_verdicts gives the closed-form poles of the integrator)
+    assert data["closed_loop"]["stable"] and data["closed_loop"]["max_real_part"] < 0
+
+
+def test_strongly_unstable_delayed_loop_is_an_answer(tmp_path, capsys):
+    # issue 7: poles far in the right half-plane used to give an error and exit 2
+    text = (
+        MARGINAL.format(den="[1.0, 1.0]", gp="[1.0, 1.0]")
+        .replace(
+            "num = [1.0]\nden = [1.0, 1.0]\n[primary]",
+            "num = [2e5]\nden = [1.0, 1.0]\ndelay = 0.01\n[primary]",
+            1,
+        )
+        .replace("eps = 0.1", "eps = 0.01")
+    )
+    cfg = _write(tmp_path, text)
+    assert main(["analyze", str(cfg)]) == 0
+    out = capsys.readouterr().out
+    assert "UNSTABLE" in out and "at least" in out
+    data = json.loads((tmp_path / "case.analysis.json").read_text())
+    assert data["closed_loop"]["count_exact"] is False
+    assert data["closed_loop"]["unstable_poles"] >= 1 and data["closed_loop"]["rightmost"][0] > 0

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 from functools import cache
 
-import control
 import numpy as np
 import pytest
 import scipy.linalg
@@ -36,11 +35,9 @@ from aodi.loop import ClosedLoop
 from aodi.signals import filtered_sine, filtered_step, time_grid
 from aodi.simulation import simulate
 from aodi.statespace import StateSpace
-from random_loops import Case, random_case, scaled_gain, scaled_time
+from random_loops import Case, python_control_poles, random_case, scaled_gain, scaled_time
 
 SEEDS = range(200)
-#: Pade order of the independent delayed check; its error is far below the pole spacing.
-PADE_ORDER = 12
 
 
 @cache
@@ -52,18 +49,6 @@ def case(seed: int) -> Case:
 def verdict(seed: int) -> StabilityVerdict:
     c = case(seed)
     return closed_loop_stability(ClosedLoop(c.design, c.G))
-
-
-def python_control_poles(c: Case) -> np.ndarray:
-    """Closed-loop poles by python-control alone (Pade for the delay), fixed modes included."""
-    k = c.design.equivalent_controller
-    C = control.ss(control.tf(k.num, k.den))
-    G = control.ss(control.tf(c.G.num, c.G.den))
-    if c.delay:
-        n, d = control.pade(c.delay, PADE_ORDER)
-        G = G * control.ss(control.tf(n, d))
-    loop = control.feedback(C * G, 1)
-    return np.concatenate([control.poles(loop), c.design.Gp.poles()])
 
 
 def simulated_stable(c: Case) -> bool:

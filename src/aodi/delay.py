@@ -197,13 +197,8 @@ class DelayedSystem:
         """Frequency response, shape ``omega.shape + (p, m)``."""
         return self.evaluate(1j * np.asarray(omega, dtype=np.float64))
 
-    def characteristic(self, s: ArrayLike) -> ComplexArray:
-        """``det [[s I - A, -e B_z], [-C_z, I - e D_zz]]`` with ``e = exp(-s tau)``.
-
-        An entire function whose zeros are the modes of the system; for
-        ``D_zz = 0`` it is ``det(s I - A - e B_z C_z)``.
-        """
-        z = np.asarray(s, dtype=np.complex128).reshape(-1)
+    def _characteristic_matrix(self, z: ComplexArray) -> tuple[ComplexArray, ComplexArray]:
+        """``M(s) = [[s I - A, -e B_z], [-C_z, I - e D_zz]]`` at the points *z*, and ``e``."""
         a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
         n, k = a.shape[0], self.n_delay
         e = np.exp(-z * self.tau)[:, None, None]
@@ -211,7 +206,16 @@ class DelayedSystem:
         bottom = np.concatenate(
             [np.broadcast_to(-c_z, (z.size, k, n)), np.eye(k)[None] - e * d_zz[None]], axis=2
         )
-        m_all = np.concatenate([top, bottom], axis=1)
+        return np.concatenate([top, bottom], axis=1), e
+
+    def characteristic(self, s: ArrayLike) -> ComplexArray:
+        """``det [[s I - A, -e B_z], [-C_z, I - e D_zz]]`` with ``e = exp(-s tau)``.
+
+        An entire function whose zeros are the modes of the system; for
+        ``D_zz = 0`` it is ``det(s I - A - e B_z C_z)``.
+        """
+        z = np.asarray(s, dtype=np.complex128).reshape(-1)
+        m_all, _ = self._characteristic_matrix(z)
         return np.asarray(np.linalg.det(m_all), dtype=np.complex128).reshape(np.shape(s))
 
     def characteristic_log_derivative(self, s: ArrayLike) -> ComplexArray:
@@ -222,14 +226,9 @@ class DelayedSystem:
         over- or underflows far from the origin). Infinite where ``chi`` vanishes.
         """
         z = np.asarray(s, dtype=np.complex128).reshape(-1)
-        a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
-        n, k = a.shape[0], self.n_delay
-        e = np.exp(-z * self.tau)[:, None, None]
-        top = np.concatenate([z[:, None, None] * np.eye(n)[None] - a[None], -e * b_z[None]], axis=2)
-        bottom = np.concatenate(
-            [np.broadcast_to(-c_z, (z.size, k, n)), np.eye(k)[None] - e * d_zz[None]], axis=2
-        )
-        m_all = np.concatenate([top, bottom], axis=1)
+        m_all, e = self._characteristic_matrix(z)
+        _, _, b_z, _, _, _, _, _, d_zz = self._blocks()
+        n = self.H.n_states
         dm = np.zeros_like(m_all)
         dm[:, :n, :n] = np.eye(n)
         dm[:, :n, n:] = self.tau * e * b_z[None]

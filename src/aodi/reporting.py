@@ -110,6 +110,11 @@ def stability_json(verdict: StabilityVerdict, margins: Margins) -> dict[str, Any
         "unstable_poles": verdict.unstable_poles,
         "poles": poles_json(verdict.poles) if verdict.poles is not None else None,
         "max_real_part": verdict.max_real_part,
+        "max_real_part_error": verdict.max_real_part_error,
+        "rightmost": None if verdict.rightmost is None else poles_json([verdict.rightmost])[0],
+        "marginal": verdict.marginal,
+        "count_exact": verdict.count_exact,
+        "min_abs": verdict.min_abs,
         "fixed_modes": poles_json(verdict.fixed_modes),
         "reason": verdict.reason,
         "margins": {
