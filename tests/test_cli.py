@@ -202,3 +202,20 @@ def test_strongly_unstable_delayed_loop_is_an_answer(tmp_path, capsys):
     data = json.loads((tmp_path / "case.analysis.json").read_text())
     assert data["closed_loop"]["count_exact"] is False
     assert data["closed_loop"]["unstable_poles"] >= 1 and data["closed_loop"]["rightmost"][0] > 0
+
+
+def test_limits_table_raises_a_limit_for_the_file(tmp_path, capsys):
+    # a 1000 s delay needs more frequency points than the default limit: exit 2 naming the
+    # knob; the [limits] table of the same file raises it and the analysis goes further
+    # (the simulation then needs a longer horizon than t_final: refused as whole steps)
+    text = GOOD.replace("[primary]", "delay = 1000.0\n[primary]")
+    cfg = _write(tmp_path, text)
+    assert main(["analyze", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert "max_frequency_points" in err and "[limits]" in err and err.count("\n") == 1
+    cfg.write_text(text + "\n[limits]\nmax_frequency_points = 1\n")
+    assert main(["analyze", str(cfg)]) == 2
+    assert "max_frequency_points is 1" in capsys.readouterr().err
+    cfg.write_text(text + "\n[limits]\nmax_widgets = 1\n")
+    assert main(["analyze", str(cfg)]) == 2
+    assert "unknown key" in capsys.readouterr().err

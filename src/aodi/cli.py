@@ -20,7 +20,7 @@ from typing import Any, NoReturn
 from tqdm import tqdm
 
 from . import __version__
-from .config import TUNE_FORMAT, load_config, load_tune_config
+from .config import TUNE_FORMAT, AnalysisConfig, TuneConfig, load_config, load_tune_config
 from .config import __doc__ as CONFIG_DOC
 from .errors import AodiError
 from .examples import example_names, reproduce
@@ -184,6 +184,11 @@ def _cmd_identify(args: argparse.Namespace) -> int:
 
 def _cmd_tune(args: argparse.Namespace) -> int:
     cfg = load_tune_config(args.config)
+    with cfg.limits.applied():
+        return _run_tune(args, cfg)
+
+
+def _run_tune(args: argparse.Namespace, cfg: TuneConfig) -> int:
     opt = cfg.tune
     res = tune(
         cfg.primary.build(),
@@ -281,6 +286,11 @@ def _verdict_lines(s: LoopSummary) -> list[str]:
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
+    with cfg.limits.applied():
+        return _run_analyze(args, cfg)
+
+
+def _run_analyze(args: argparse.Namespace, cfg: AnalysisConfig) -> int:
     sim = cfg.simulation
     design = cfg.design()
     if args.command == "design" and not args.json:

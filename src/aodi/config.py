@@ -24,6 +24,11 @@ Format (every table and key is listed; unknown keys are errors)::
     dt = 0.001           # step; must divide the plant delay
     reference_start = 1.0
 
+    [limits]             # optional: raise (or lower) aodi.limits for this file's work
+    max_samples = 20000000           # time points of one simulation
+    max_frequency_points = 2000000   # e.g. to resolve a long delay on the frequency axis
+    # also max_memory_bytes, max_model_order, max_filter_order, max_l1_steps
+
 Instead of ``num``/``den`` a model may be given as ``zeros``, ``poles`` and
 ``gain`` (``gain * prod(s - z) / prod(s - p)``; complex roots as
 ``[re, im]`` pairs). A plant with a delayed actuator inside a state feedback
@@ -43,6 +48,7 @@ from __future__ import annotations
 import math
 import tomllib
 import warnings
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -54,6 +60,7 @@ from .delay import DelayedSystem
 from .errors import AodiError, ConfigError, ModelError
 from .identification import SRIVC, ConvergenceWarning, approximate
 from .identification.data import read_csv
+from .limits import Limits, override
 from .loop import Plant
 from .models import TransferFunction
 from .signals import DEFAULT_DT
@@ -88,6 +95,8 @@ TUNE_FORMAT = """File format (TOML; unknown keys are errors):
     eps_min = 0.001
     eps_max = 10.0
     points = 40               # log-spaced eps scanned before bisection
+
+    [limits]                  # optional, as in 'aodi analyze'
 """
 
 __all__ = ["AnalysisConfig", "load_config"]
@@ -208,6 +217,25 @@ class SimulationSpec(_Strict):
     reference_start: float = Field(default=1.0, ge=0.0, allow_inf_nan=False)
 
 
+class LimitsSpec(_Strict):
+    """Overrides of :class:`aodi.limits.Limits` for the work one file asks for."""
+
+    max_samples: int | None = Field(default=None, ge=1)
+    max_memory_bytes: int | None = Field(default=None, ge=1)
+    max_model_order: int | None = Field(default=None, ge=1)
+    max_filter_order: int | None = Field(default=None, ge=1)
+    max_frequency_points: int | None = Field(default=None, ge=1)
+    max_l1_steps: int | None = Field(default=None, ge=1)
+
+    def changes(self) -> dict[str, int]:
+        """The limits the file sets, for :func:`aodi.limits.override`."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+    def applied(self) -> AbstractContextManager[Limits]:
+        """A ``with`` block in which the file's limits are in force."""
+        return override(**self.changes())
+
+
 class IdentifySpec(_Strict):
     """Gp identified by SRIVC from a CSV file with columns t, u, y."""
 
@@ -244,6 +272,7 @@ class AnalysisConfig(_Strict):
     primary: PrimarySpec
     filter: FilterSpec
     simulation: SimulationSpec = SimulationSpec()
+    limits: LimitsSpec = LimitsSpec()
     _base: str = PrivateAttr(default=".")
 
     def plant_model(self) -> Plant:
@@ -289,6 +318,7 @@ class TuneConfig(_Strict):
     primary: ModelSpec
     plants: list[PlantSpec] = Field(min_length=1)
     tune: TuneSpec = TuneSpec()
+    limits: LimitsSpec = LimitsSpec()
 
     def plant_models(self) -> list[Plant]:
         return [p.build_plant() for p in self.plants]
@@ -312,8 +342,9 @@ def parse_config(data: dict[str, Any], source: str = "config", base: str = ".") 
     try:
         cfg = AnalysisConfig.model_validate(data)
         cfg._base = base
-        cfg.plant_model()
-        cfg.design()
+        with cfg.limits.applied():
+            cfg.plant_model()
+            cfg.design()
     except ValidationError as exc:
         raise ConfigError(f"{source}: {_flatten(exc)}") from None
     except AodiError as exc:
@@ -325,8 +356,9 @@ def parse_tune_config(data: dict[str, Any], source: str = "config") -> TuneConfi
     """Validate a parsed ``aodi tune`` document; raise ConfigError with one line on failure."""
     try:
         cfg = TuneConfig.model_validate(data)
-        cfg.primary.build()
-        cfg.plant_models()
+        with cfg.limits.applied():
+            cfg.primary.build()
+            cfg.plant_models()
         if cfg.tune.eps_min >= cfg.tune.eps_max:
             raise ConfigError("tune.eps_min must be below tune.eps_max")
     except ValidationError as exc:

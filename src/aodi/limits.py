@@ -110,5 +110,6 @@ def check_limit(name: str, needed: float, what: str) -> None:
     if not needed <= limit:  # also refuses NaN
         raise ResourceLimitError(
             f"{what} needs {needed:.4g} but the limit {name} is {limit}; reduce the request, "
-            f"or raise the limit with aodi.limits.override({name}=...)"
+            f"or raise the limit: aodi.limits.override({name}=...) in Python, "
+            f"'{name} = ...' under [limits] in an analysis file"
         )
