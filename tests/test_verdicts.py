@@ -308,3 +308,22 @@ def test_bad_numbers_name_the_real_cause():
         time_grid(20.0, 0.0)
     with pytest.raises(Exception, match="finite"):
         time_grid(np.inf)
+
+
+def test_margins_without_a_crossover_are_inf_and_none_not_nan():
+    # G = 1/s, Gp = 1/(s+1), eps = 0.1: L = 10 (s+1)/s^2 has phase above -180 deg at every
+    # frequency (-180 + atan(w)), so there is no phase crossover: GM = inf, no frequency
+    from aodi.analysis import stability_margins
+
+    loop = ClosedLoop(
+        AODIDesign.from_eps(TransferFunction([1.0], [1.0, 1.0]), 0.1),
+        TransferFunction([1.0], [1.0, 0.0]),
+    )
+    m = stability_margins(loop)
+    assert m.gain_margin == np.inf and m.phase_crossover is None
+    # gain crossover: |L| = 1 <=> w^4 = 100 (w^2 + 1); PM = atan(w_c) (closed form)
+    wc = np.sqrt(50 + np.sqrt(2500 + 100))
+    assert m.gain_crossover == pytest.approx(wc, rel=1e-9)
+    assert m.phase_margin == pytest.approx(np.degrees(np.arctan(wc)), rel=1e-9)
+    values = [v for v in vars(m).values() if isinstance(v, float)]
+    assert not any(np.isnan(v) for v in values)

@@ -255,15 +255,19 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _at(w: float | None, kind: str) -> str:
+    return f"at {w:.4g} rad/s" if w is not None else f"(no {kind} crossover)"
+
+
 def _verdict_lines(s: LoopSummary) -> list[str]:
     sg, st, m, b = s.small_gain, s.stability, s.margins, s.bound
     dm = f"{m.delay_margin:.4g} s" if st.stable else "0 (the loop is already unstable)"
     lines = [
         f"Theorem 2 (small gain): {sg.reason}",
         f"Theorem 1 (exact, {st.method}): {'STABLE' if st.stable else 'UNSTABLE'}: {st.reason}",
-        f"  margins: gain {m.gain_margin:.4g} ({m.gain_margin_db:.3g} dB) at "
-        f"{m.phase_crossover:.4g} rad/s, phase {m.phase_margin:.4g} deg at "
-        f"{m.gain_crossover:.4g} rad/s, delay margin {dm}",
+        f"  margins: gain {m.gain_margin:.4g} {_at(m.phase_crossover, 'phase')} "
+        f"({m.gain_margin_db:.3g} dB), phase {m.phase_margin:.4g} deg "
+        f"{_at(m.gain_crossover, 'gain')}, delay margin {dm}",
     ]
     if b is None:
         lines.append("Theorem 3: no bound (the loop is unstable, ||P||_L1 is infinite)")

@@ -120,18 +120,13 @@ def stability_json(verdict: StabilityVerdict, margins: Margins) -> dict[str, Any
         "margins": {
             "gain_margin": margins.gain_margin,
             "gain_margin_db": margins.gain_margin_db,
-            "phase_crossover": _crossing(margins.phase_crossover),
+            "phase_crossover": margins.phase_crossover,  # None: no crossover
             "phase_margin_deg": margins.phase_margin,
-            "gain_crossover": _crossing(margins.gain_crossover),
+            "gain_crossover": margins.gain_crossover,
             # an unstable loop tolerates no extra delay; the crossing formula means nothing
             "delay_margin": margins.delay_margin if verdict.stable else 0.0,
         },
     }
-
-
-def _crossing(w: float) -> float | None:
-    """A crossover frequency, None where there is none (NaN in :class:`Margins`)."""
-    return None if math.isnan(w) else w
 
 
 def poly_text(coeffs: Sequence[float], digits: int = 4) -> str:

@@ -39,13 +39,18 @@ __all__ = ["Margins", "stability_margins"]
 
 @dataclass(frozen=True)
 class Margins:
-    """Stability margins of ``L = C G``; ``inf`` where a crossing does not exist."""
+    """Stability margins of ``L = C G``.
+
+    A margin is ``inf`` and its crossover frequency ``None`` where the crossing
+    does not exist (no phase crossover: infinite gain margin; no gain
+    crossover: infinite phase and delay margins). Never NaN.
+    """
 
     gain_margin: float
     gain_margin_db: float
-    phase_crossover: float
+    phase_crossover: float | None
     phase_margin: float
-    gain_crossover: float
+    gain_crossover: float | None
     delay_margin: float
     gain_crossovers: tuple[float, ...]
     phase_crossovers: tuple[float, ...]
@@ -122,12 +127,12 @@ def stability_margins(loop: ClosedLoop) -> Margins:
         dm_all = np.mod(np.radians(pm_all), 2 * np.pi) / np.asarray(wc)
         dm = float(np.min(dm_all))
     else:
-        pm, w_c, dm = math.inf, math.nan, math.inf
+        pm, w_c, dm = math.inf, None, math.inf
     if wp:
         gm_all = 1.0 / np.abs(loop.loop_gain(np.array(wp)))
         j = int(np.argmin(np.abs(np.log(gm_all))))
         gm, w_p = float(gm_all[j]), float(wp[j])
     else:
-        gm, w_p = math.inf, math.nan
+        gm, w_p = math.inf, None
     gm_db = 20 * math.log10(gm) if math.isfinite(gm) else math.inf
     return Margins(gm, gm_db, w_p, pm, w_c, dm, tuple(wc), tuple(wp))
