@@ -45,7 +45,7 @@ stable by assumption and listed in the verdict.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
@@ -231,84 +231,72 @@ def _rational_verdict(loop: ClosedLoop, fixed: NDArray[np.complex128]) -> Stabil
     fixed_err = 4 * np.finfo(float).eps * np.maximum(np.abs(fixed), 1.0) * max(1, fixed.size)
     poles = np.concatenate([lam, fixed])
     err = np.concatenate([err, fixed_err])
-    method = "eigenvalues"
     if poles.size == 0:
-        return StabilityVerdict(True, method, 0, poles, None, fixed, None, "the loop has no states")
+        return StabilityVerdict(True, "eigenvalues", 0, poles, None, fixed, None, "no states")
     i = int(np.argmax(poles.real))
-    max_re, max_err = float(poles.real[i]), float(err[i])
-    right = poles.real > err  # clearly unstable
-    unsure = np.abs(poles.real) <= err
-    if not np.any(unsure):
-        n_bad = int(np.sum(right))
-        if n_bad == 0:
-            margin = float(np.min(-poles.real - err))
-            reason = (
-                f"all {poles.size} closed-loop poles have negative real parts (max {max_re:.6g} "
-                f"+- {max_err:.1e}; every pole is left of the axis by at least {margin:.3g})"
-            )
-        else:
-            reason = (
-                f"{n_bad} closed-loop pole(s) in the right half-plane (max real part "
-                f"{max_re:.6g} +- {max_err:.1e})"
-            )
-        rightmost = complex(poles[i])
-        return StabilityVerdict(
-            n_bad == 0, method, n_bad, poles, max_re, fixed, None, reason, max_err, rightmost
+    base = StabilityVerdict(
+        False, "eigenvalues", 0, poles, float(poles.real[i]), fixed, None, "",
+        float(err[i]), complex(poles[i]),
+    )  # fmt: skip
+    if np.any(np.abs(poles.real) <= err):
+        return _rational_fallback(loop, base, err)
+    right = int(np.sum(poles.real > err))
+    max_re, max_err = base.max_real_part, base.max_real_part_error
+    if right == 0:
+        margin = float(np.min(-poles.real - err))
+        reason = (
+            f"all {poles.size} closed-loop poles have negative real parts (max {max_re:.6g} "
+            f"+- {max_err:.1e}; every pole is left of the axis by at least {margin:.3g})"
         )
-    # Some eigenvalue is too ill-conditioned to be placed by its own bound: count the
-    # zeros of chi in the right half-plane from its factors (a different algorithm).
+    else:
+        reason = (
+            f"{right} closed-loop pole(s) in the right half-plane (max real part "
+            f"{max_re:.6g} +- {max_err:.1e})"
+        )
+    return replace(base, stable=right == 0, unstable_poles=right, reason=reason)
+
+
+def _rational_fallback(
+    loop: ClosedLoop, base: StabilityVerdict, err: NDArray[np.float64]
+) -> StabilityVerdict:
+    """Some pole is too ill-conditioned to be placed by its own bound: count the zeros of
+    ``chi`` in the right half-plane from its factors (a different algorithm)."""
+    poles = base.poles
+    assert poles is not None
     chi, size, n = _rational_characteristic(loop)
     # the closed-loop poles' own frequencies, so that the grid reaches past the fastest
     models: list[Model] = [loop.design.Gp, loop.design.Q, loop.G, loop.feedback_state_space]
+    where = f"the eigenvalues put the rightmost pole at {base.max_real_part:.6g} (+- " + (
+        f"{base.max_real_part_error:.1e})"
+    )
     try:
         count, min_abs, rel = argument_principle(chi, n, models, scale=size)
-    except NumericalError:
+    except NumericalError as exc:
+        if "vanishes" not in str(exc):
+            raise
         count, min_abs, rel = 0, 0.0, 0.0
+    method = "argument-principle"
     if count > 0:
-        return StabilityVerdict(
-            False,
-            "argument-principle",
-            count,
-            poles,
-            max_re,
-            fixed,
-            min_abs,
-            f"argument principle on den_C den_G + num_C num_G: {count} closed-loop pole(s) in the "
-            f"right half-plane (eigenvalues alone could not decide: max real part {max_re:.6g} "
-            f"+- {max_err:.1e})",
-            max_err,
-            complex(poles[i]),
-        )
+        return replace(
+            base, method=method, unstable_poles=count, min_abs=min_abs,
+            reason=f"argument principle on den_C den_G + num_C num_G: {count} closed-loop "
+            f"pole(s) in the right half-plane ({where})",
+        )  # fmt: skip
     if rel <= AXIS_ROUNDING:
+        unsure = np.abs(poles.real) <= err
         j = int(np.flatnonzero(unsure)[0])
-        return StabilityVerdict(
-            False,
-            method,
-            int(np.sum(unsure | right)),
-            poles,
-            max_re,
-            fixed,
-            min_abs,
-            f"marginal: a closed-loop pole on the imaginary axis within rounding (e.g. "
-            f"{complex(poles[j]):.6g}); the loop is at best marginally stable",
-            max_err,
-            complex(poles[i]),
+        return replace(
+            base, unstable_poles=int(np.sum(unsure | (poles.real > err))), min_abs=min_abs,
             marginal=True,
-        )
-    return StabilityVerdict(
-        True,
-        "argument-principle",
-        0,
-        poles,
-        max_re,
-        fixed,
-        min_abs,
-        f"argument principle on den_C den_G + num_C num_G: no closed-loop pole in the right "
-        f"half-plane, and none within rounding of the axis (|chi| >= {rel:.1e} of its terms "
-        f"there); the eigenvalues put the rightmost pole at {max_re:.6g} (+- {max_err:.1e})",
-        max_err,
-        complex(poles[i]),
-    )
+            reason=f"marginal: a closed-loop pole on the imaginary axis within rounding (e.g. "
+            f"{complex(poles[j]):.6g}); the loop is at best marginally stable",
+        )  # fmt: skip
+    return replace(
+        base, stable=True, method=method, min_abs=min_abs,
+        reason=f"argument principle on den_C den_G + num_C num_G: no closed-loop pole in the "
+        f"right half-plane, and none within rounding of the axis (|chi| >= {rel:.1e} of its "
+        f"terms there); {where}",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
