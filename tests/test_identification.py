@@ -88,8 +88,8 @@ def test_residual_checks_and_fit_percent():
     u = _prbs(rng, t)
     y = _zoh_response(u, 0.005) + 0.05 * rng.standard_normal(t.size)
     est = SRIVC(n=2, m=1).fit(t, u, y)
-    assert est.residual_check_.autocorrelation_ok >= 0.9  # white measurement noise
-    assert est.residual_check_.cross_correlation_ok >= 0.9
+    assert est.residual_check_.autocorrelation_in_band >= 0.9  # white measurement noise
+    assert est.residual_check_.cross_correlation_in_band >= 0.9
 
 
 def test_non_convergence_is_explained():

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import warnings
 from collections.abc import Sequence
@@ -30,7 +31,10 @@ from .reporting import to_jsonable, write_json
 from .summary import LoopSummary, summarize, summary_json
 from .tuning import tune
 
-__all__ = ["main"]
+__all__ = ["EXIT_INTERNAL", "main"]
+
+#: Exit code of an unexpected internal error (bad input gives 2).
+EXIT_INTERNAL = 3
 
 
 class _Parser(argparse.ArgumentParser):
@@ -72,7 +76,7 @@ def _build_parser() -> argparse.ArgumentParser:
     rep.add_argument("name", choices=[*example_names(), "all"], help="example to reproduce")
     rep.add_argument("--out", type=Path, required=True, help="output folder")
     rep.add_argument(
-        "--dt", type=float, default=None, help="simulation step in seconds (default 1e-3)"
+        "--dt", type=_positive, default=None, help="simulation step in seconds (default 1e-3)"
     )
 
     ana = sub.add_parser(
@@ -131,6 +135,17 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _positive(text: str) -> float:
+    """A finite number > 0 (argparse type)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text!r}")
+    return value
+
+
 def _orders(text: str) -> tuple[int, int]:
     try:
         n_str, m_str = text.split(",")
@@ -157,8 +172,10 @@ def _cmd_identify(args: argparse.Namespace) -> int:
         "std": est.std_,
         "covariance": est.covariance_,
         "residual_variance": est.residual_variance_,
-        "residual_whiteness": est.residual_check_.autocorrelation_ok,
-        "residual_input_independence": est.residual_check_.cross_correlation_ok,
+        "residual_autocorrelation_in_band": est.residual_check_.autocorrelation_in_band,
+        "residual_cross_correlation_in_band": est.residual_check_.cross_correlation_in_band,
+        "residual_white": est.residual_check_.white,
+        "residual_independent_of_input": est.residual_check_.independent,
         "converged": est.converged_,
         "iterations": est.n_iter_,
         "message": est.message_,
@@ -236,9 +253,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if sys.stderr.isatty():
         kwargs["progress"] = True
     if args.dt is not None:
-        if not args.dt > 0:
-            raise AodiError(f"--dt must be > 0, got {args.dt}")
         kwargs["dt"] = args.dt
+    if args.out.exists() and not args.out.is_dir():
+        raise AodiError(f"--out {args.out} exists and is not a folder; name a folder to write to")
     multi = args.name == "all"
     bar = tqdm(names, desc="examples", unit="example", disable=not multi, file=sys.stderr)
     for name in bar:
@@ -342,6 +359,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    except Exception as exc:  # last resort: never a traceback (the test corpus never gets here)
+        print(
+            f"aodi: internal error: {type(exc).__name__}: {' '.join(str(exc).split())[:300]} "
+            "(a bug in aodi: please report it with the input that caused it)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -25,6 +25,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import NDArray
 
+from ._validate import as_float, as_int
 from .errors import AssumptionError, ModelError
 from .limits import check_limit
 from .models import TransferFunction
@@ -51,11 +52,8 @@ def lowpass(eps: float, order: int = 1) -> TransferFunction:
 
     Raises ModelError for ``eps <= 0`` or an order below one.
     """
-    e = float(eps)
-    if not np.isfinite(e) or e <= 0.0:
-        raise ModelError(f"filter time constant eps must be finite and > 0, got {eps!r}")
-    if int(order) != order or order < 1:
-        raise ModelError(f"filter order N must be an integer >= 1, got {order!r}")
+    e = as_float(eps, "the filter time constant eps", positive=True)
+    order = as_int(order, "the filter order N", minimum=1)
     check_limit("max_filter_order", order, "the filter order N")
     with np.errstate(over="ignore", divide="ignore"):
         den = np.poly(np.full(int(order), -1.0 / e))
@@ -134,9 +132,16 @@ class AODIDesign:
     @classmethod
     def from_eps(cls, Gp: TransferFunction, eps: float, order: int | None = None) -> AODIDesign:
         """Design with ``Q = 1/(eps s + 1)^N``; N defaults to :func:`minimum_filter_order`."""
-        n = minimum_filter_order(Gp) if order is None else order
-        if int(n) != n or n < 1:
-            raise ModelError(f"filter order N must be an integer >= 1, got {order!r}")
+        if not isinstance(Gp, TransferFunction):
+            raise ModelError(
+                f"Gp must be an aodi TransferFunction, got {type(Gp).__name__} {Gp!r}; build it "
+                "with TransferFunction(num, den) or TransferFunction.from_zpk(...)"
+            )
+        n = (
+            minimum_filter_order(Gp)
+            if order is None
+            else as_int(order, "the filter order N", minimum=1)
+        )
         check_limit("max_filter_order", n, "the filter order N")
         if n < Gp.relative_degree:
             raise AssumptionError(

@@ -12,7 +12,9 @@ __all__ = [
     "AodiError",
     "AssumptionError",
     "ConfigError",
+    "ConvergenceWarning",
     "DelayError",
+    "IdentificationError",
     "ModelError",
     "NumericalError",
     "ResourceLimitError",
@@ -61,3 +63,11 @@ class ResourceLimitError(AodiError, ValueError):
 
     The message names the limit, the estimate and how to raise the limit.
     """
+
+
+class IdentificationError(AodiError, ValueError):
+    """The data cannot support the requested identification (too short, bad orders...)."""
+
+
+class ConvergenceWarning(UserWarning):
+    """An iterative estimate (SRIVC) stopped before it converged; the message says why."""

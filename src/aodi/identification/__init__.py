@@ -6,13 +6,13 @@
 * :func:`approximate` - a lower-order model of a known one over a band.
 """
 
+from ..errors import ConvergenceWarning as ConvergenceWarning
+from ..errors import IdentificationError as IdentificationError
 from .approximation import ApproximationResult as ApproximationResult
 from .approximation import approximate as approximate
 from .selection import Candidate as Candidate
 from .selection import select_order as select_order
 from .srivc import SRIVC as SRIVC
-from .srivc import ConvergenceWarning as ConvergenceWarning
-from .srivc import IdentificationError as IdentificationError
 from .srivc import fit_percent as fit_percent
 
 __all__ = [

@@ -11,7 +11,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .srivc import SRIVC, ConvergenceWarning, IdentificationError, fit_percent
+from ..errors import ConvergenceWarning, IdentificationError
+from .srivc import SRIVC, fit_percent
 
 __all__ = ["Candidate", "select_order"]
 

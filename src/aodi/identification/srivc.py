@@ -43,21 +43,13 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import AodiError, SignalError
+from ..errors import ConvergenceWarning, IdentificationError, SignalError
 from ..models import TransferFunction
 
 __all__ = ["SRIVC", "ConvergenceWarning", "IdentificationError", "fit_percent"]
 
 FloatArray = NDArray[np.float64]
 Hold = Literal["zoh", "foh"]
-
-
-class IdentificationError(AodiError, ValueError):
-    """The data cannot support the requested identification (too short, bad orders...)."""
-
-
-class ConvergenceWarning(UserWarning):
-    """SRIVC stopped before its parameters converged; the message says why."""
 
 
 def fit_percent(y: ArrayLike, y_hat: ArrayLike) -> float:
@@ -142,10 +134,55 @@ def _stabilise(a: FloatArray) -> tuple[FloatArray, bool]:
 
 @dataclass(frozen=True)
 class ResidualCheck:
-    """Whiteness and independence of the simulation residual (99 % bands, 25 lags)."""
+    """Whiteness and input-independence of the simulation residual.
 
-    autocorrelation_ok: float
-    cross_correlation_ok: float
+    ``autocorrelation_in_band`` is the fraction of the residual's autocorrelations at
+    lags 1..25, ``cross_correlation_in_band`` the fraction of its cross-correlations
+    with ``u`` at lags 0..25, that lie inside the 99 % band ``2.58 / sqrt(N)`` of a
+    white, input-independent sequence (about 0.99 expected for a good model).
+    """
+
+    autocorrelation_in_band: float
+    cross_correlation_in_band: float
+
+    @property
+    def white(self) -> bool:
+        """At least 95 % of the autocorrelations inside the band."""
+        return self.autocorrelation_in_band >= 0.95
+
+    @property
+    def independent(self) -> bool:
+        """At least 95 % of the cross-correlations with ``u`` inside the band."""
+        return self.cross_correlation_in_band >= 0.95
+
+
+#: Highest denominator order accepted: beyond it a polynomial parametrisation of a
+#: continuous-time model is numerically meaningless (coefficients span too many decades).
+MAX_ORDER = 12
+
+
+@dataclass(frozen=True)
+class _Data:
+    """Validated, scaled estimation data: ``u / su`` and ``y / sy`` (units divided out)."""
+
+    t: FloatArray
+    u: FloatArray  # delayed by the known delay, scaled
+    y: FloatArray  # scaled
+    dt: float
+    su: float
+    sy: float
+
+
+@dataclass(frozen=True)
+class _Iterate:
+    """The state of the SRIVC iterations: estimate, instrument, discarded start, outcome."""
+
+    theta: FloatArray  # in scaled units
+    zeta: FloatArray
+    k0: int
+    converged: bool
+    message: str
+    n_iter: int
 
 
 class SRIVC:
@@ -154,20 +191,21 @@ class SRIVC:
     Parameters
     ----------
     n, m
-        Denominator and numerator orders (``0 <= m <= n``, ``n >= 1``).
+        Denominator and numerator orders (``0 <= m <= n``, ``1 <= n <= 12``).
     delay
         Known input delay (s); must be a whole number of sampling periods.
     hold
         Inter-sample behaviour of ``u``: ``"zoh"`` or ``"foh"``.
     max_iter, tol
-        Iteration limit and relative parameter-change tolerance.
+        Iteration limit and relative parameter-change tolerance. ``max_iter = 0``
+        returns the initial state-variable-filter least-squares estimate.
     lam
         Bandwidth (rad/s) of the initial state-variable filter; default a
         fiftieth of the Nyquist frequency, ``0.02 pi / dt`` (only the start of
         the iterations depends on it; set it near the expected bandwidth).
     discard
         Seconds at the start left out of the estimation (default: ten time
-        constants of the slowest prefilter pole, re-evaluated per iteration).
+        constants of the slowest prefilter pole of the first auxiliary model).
 
     Attributes (after :meth:`fit`)
     --------------------------------
@@ -181,6 +219,10 @@ class SRIVC:
     n_iter_ : int
     converged_ : bool
     message_ : str
+
+    The data are divided by their largest magnitudes before the estimation
+    (and the results converted back), so the units of ``u`` and ``y`` do not
+    matter.
 
     >>> import numpy as np, scipy.signal
     >>> t = np.arange(0, 60, 0.01)
@@ -215,81 +257,105 @@ class SRIVC:
 
     # -- validation ---------------------------------------------------------------
     def _check_options(self) -> None:
-        if int(self.n) != self.n or self.n < 1:
-            raise IdentificationError(f"n must be an integer >= 1, got {self.n!r}")
-        if int(self.m) != self.m or not 0 <= self.m <= self.n:
-            raise IdentificationError(f"m must be an integer with 0 <= m <= n, got {self.m!r}")
+        if not _is_int(self.n) or not 1 <= self.n <= MAX_ORDER:
+            raise IdentificationError(
+                f"the denominator order n must be an integer from 1 to {MAX_ORDER}, got "
+                f"{self.n!r} (higher orders are numerically meaningless as polynomials)"
+            )
+        if not _is_int(self.m) or not 0 <= self.m <= self.n:
+            raise IdentificationError(
+                f"the numerator order m must be an integer with 0 <= m <= n = {self.n} (a proper "
+                f"model), got {self.m!r}"
+            )
         if self.hold not in ("zoh", "foh"):
             raise IdentificationError(f"hold must be 'zoh' or 'foh', got {self.hold!r}")
-        if not (math.isfinite(self.delay) and self.delay >= 0):
+        if not (isinstance(self.delay, int | float) and math.isfinite(self.delay)) or (
+            self.delay < 0
+        ):
             raise IdentificationError(f"delay must be finite and >= 0, got {self.delay!r}")
+        if not _is_int(self.max_iter) or self.max_iter < 0:
+            raise IdentificationError(f"max_iter must be an integer >= 0, got {self.max_iter!r}")
+        if not (isinstance(self.tol, int | float) and self.tol > 0):
+            raise IdentificationError(f"tol must be > 0, got {self.tol!r}")
+
+    def _prepare(self, t: ArrayLike, u: ArrayLike, y: ArrayLike) -> _Data:
+        tt, uu, yy, dt = _check_data(t, u, y)
+        n_par = int(self.n) + int(self.m) + 1
+        if tt.size < 10 * n_par:
+            raise IdentificationError(
+                f"{tt.size} samples are too few for {n_par} parameters; give at least {10 * n_par}"
+            )
+        shift = _delay_shift(self.delay, dt)
+        if tt.size - shift < 10 * n_par:
+            raise IdentificationError(
+                f"the delay {self.delay:g} s leaves {max(tt.size - shift, 0)} of the "
+                f"{tt.size} samples ({tt[-1] - tt[0]:g} s) for the estimation; give a longer "
+                "record or the right delay"
+            )
+        ud = np.concatenate([np.zeros(shift), uu[: uu.size - shift]]) if shift else uu
+        su, sy = float(np.max(np.abs(ud))), float(np.max(np.abs(yy)))
+        if su == 0.0 or np.ptp(ud[shift:]) == 0.0:
+            raise IdentificationError(
+                "the input is constant: it does not excite the model (use a PRBS, a multisine "
+                "or steps)"
+            )
+        return _Data(tt, ud / su, yy / (sy if sy > 0 else 1.0), dt, su, sy if sy > 0 else 1.0)
 
     # -- estimation ----------------------------------------------------------------
     def fit(self, t: ArrayLike, u: ArrayLike, y: ArrayLike) -> SRIVC:
         """Estimate the model from samples; returns ``self``."""
         self._check_options()
-        tt, uu, yy, dt = _check_data(t, u, y)
-        n, m = int(self.n), int(self.m)
-        n_par = n + m + 1
-        if tt.size < 10 * n_par:
-            raise IdentificationError(
-                f"{tt.size} samples are too few for {n_par} parameters; give at least {10 * n_par}"
-            )
-        shift = round(self.delay / dt)
-        if abs(shift * dt - self.delay) > 1e-9 * max(1.0, self.delay):
-            raise IdentificationError(
-                f"delay {self.delay} s is not a whole number of sampling periods ({dt} s)"
-            )
-        ud = np.concatenate([np.zeros(shift), uu[: uu.size - shift]]) if shift else uu
-        lam = float(self.lam) if self.lam is not None else 0.02 * math.pi / dt
-        # 1. state-variable-filter least squares
+        data = self._prepare(t, u, y)
+        with np.errstate(over="ignore", invalid="ignore"):
+            state = self._iterate(data)
+        if not state.converged and int(self.max_iter) > 0:
+            warnings.warn(f"SRIVC: {state.message}", ConvergenceWarning, stacklevel=2)
+        self._finish(state, data)
+        return self
+
+    def _iterate(self, data: _Data) -> _Iterate:
+        """The SVF start and the IV iterations (see the module docstring)."""
+        n = int(self.n)
+        lam = float(self.lam) if self.lam is not None else 0.02 * math.pi / data.dt
         a_svf = np.real(np.poly(np.full(n, -lam)))
-        theta = self._iv_step(a_svf, yy, ud, None, dt, tt)
-        converged, message = False, ""
-        it = 0
-        self._k0: int | None = None
+        k0 = self._discard_index(a_svf, data.t)
+        theta, zeta = self._iv_step(a_svf, data, None, k0)
+        if int(self.max_iter) == 0:
+            msg = "max_iter = 0: the initial state-variable-filter least-squares estimate"
+            return _Iterate(theta, zeta, k0, False, msg, 0)
+        change = math.inf
         for it in range(1, int(self.max_iter) + 1):
             a_hat = np.concatenate([[1.0], theta[:n]])
-            b_hat = theta[n:]
             # an unstable estimate (likely in early iterations with noisy data) is
             # mirrored into the left half-plane for the prefilter and auxiliary model
             a_pre, _ = _stabilise(a_hat)
-            x_hat = _simulate(b_hat, a_pre, ud, dt, self.hold)
-            if not np.all(np.isfinite(x_hat)) or np.max(np.abs(x_hat)) > 1e12 * (
-                1.0 + np.max(np.abs(yy))
-            ):
-                message = (
+            x_hat = _simulate(theta[n:], a_pre, data.u, data.dt, self.hold)
+            if not np.all(np.isfinite(x_hat)) or np.max(np.abs(x_hat)) > 1e12:
+                msg = (
                     f"iteration {it}: the auxiliary model is unstable (roots "
                     f"{np.roots(a_hat)}); try other orders, a longer record or a richer input"
                 )
-                break
-            if it == 2:
+                return _Iterate(theta, zeta, k0, False, msg, it)
+            if it == 1:
                 # the discarded start is fixed from the first auxiliary model on, so that
                 # the iterations work on one sample set and can settle
-                self._k0 = self._discard_index(a_pre, tt)
-            new = self._iv_step(a_pre, yy, ud, x_hat, dt, tt)
+                k0 = self._discard_index(a_pre, data.t)
+            new, zeta = self._iv_step(a_pre, data, x_hat, k0)
             change = float(np.linalg.norm(new - theta)) / max(float(np.linalg.norm(new)), 1e-300)
             theta = new
             if change < self.tol:
-                converged = True
-                message = f"converged in {it} iterations (relative change {change:.1e})"
-                break
-        else:
-            message = (
-                f"no convergence in {self.max_iter} iterations (last relative change "
-                f"{change:.2e} > tol {self.tol:g}); the model orders may not suit the data"
-            )
-        if converged and np.any(np.roots(np.concatenate([[1.0], theta[:n]])).real >= 0):
-            message += "; the estimated model is unstable"
-        if not converged:
-            warnings.warn(f"SRIVC: {message}", ConvergenceWarning, stacklevel=2)
-        self._finish(theta, yy, ud, dt, tt, n, converged, message, it)
-        return self
+                msg = f"converged in {it} iterations (relative change {change:.1e})"
+                if np.any(np.roots(np.concatenate([[1.0], theta[:n]])).real >= 0):
+                    msg += "; the estimated model is unstable"
+                return _Iterate(theta, zeta, k0, True, msg, it)
+        msg = (
+            f"no convergence in {self.max_iter} iterations (last relative change "
+            f"{change:.2e} > tol {self.tol:g}); the model orders may not suit the data"
+        )
+        return _Iterate(theta, zeta, k0, False, msg, int(self.max_iter))
 
     def _discard_index(self, a: FloatArray, tt: FloatArray) -> int:
-        k0 = getattr(self, "_k0", None)
-        if k0 is not None:
-            return int(k0)
+        """First sample used: after ``discard`` s, or ten time constants of ``1/A``."""
         if self.discard is not None:
             seconds = float(self.discard)
         else:
@@ -299,20 +365,14 @@ class SRIVC:
         return int(np.searchsorted(tt - tt[0], seconds))
 
     def _iv_step(
-        self,
-        a_pre: FloatArray,
-        y: FloatArray,
-        u: FloatArray,
-        x_hat: FloatArray | None,
-        dt: float,
-        tt: FloatArray,
-    ) -> FloatArray:
+        self, a_pre: FloatArray, data: _Data, x_hat: FloatArray | None, k0: int
+    ) -> tuple[FloatArray, FloatArray]:
+        """One (instrumental-variable) least-squares step: the estimate and the instrument."""
         n, m = int(self.n), int(self.m)
-        bank_foh = _filter_bank(a_pre, dt, "foh")
-        bank_u = _filter_bank(a_pre, dt, self.hold)
-        yf = _filtered(y, bank_foh)  # columns p^0..p^n
-        uf = _filtered(u, bank_u)
-        k0 = self._discard_index(a_pre, tt)
+        bank_foh = _filter_bank(a_pre, data.dt, "foh")
+        bank_u = _filter_bank(a_pre, data.dt, self.hold)
+        yf = _filtered(data.y, bank_foh)  # columns p^0..p^n
+        uf = _filtered(data.u, bank_u)
         # regressor: [-p^(n-1) y_f, ..., -y_f, p^m u_f, ..., u_f]
         phi = np.column_stack([-yf[:, n - 1 :: -1][:, :n], uf[:, m::-1]])
         if x_hat is None:
@@ -326,62 +386,70 @@ class SRIVC:
         ps, zs = phi[k0:] * scale, zeta[k0:] * scale
         lhs = zs.T @ ps
         rhs = zs.T @ target[k0:]
-        if np.linalg.cond(lhs) > 1e14:
+        if not np.all(np.isfinite(lhs)) or np.linalg.cond(lhs) > 1e14:
             raise IdentificationError(
                 "the normal equations are singular: the input does not excite the model "
                 "(use a richer input, e.g. a PRBS or multisine) or the orders are too high"
             )
-        self._last_zeta = zeta[k0:]
-        return np.asarray(np.linalg.solve(lhs, rhs) * scale, dtype=np.float64)
+        return np.asarray(np.linalg.solve(lhs, rhs) * scale, dtype=np.float64), zeta[k0:]
 
-    def _finish(
-        self,
-        theta: FloatArray,
-        y: FloatArray,
-        u: FloatArray,
-        dt: float,
-        tt: FloatArray,
-        n: int,
-        converged: bool,
-        message: str,
-        n_iter: int,
-    ) -> None:
+    def _finish(self, state: _Iterate, data: _Data) -> None:
+        """Fitted attributes from the final iterate, in the data's own units."""
+        n = int(self.n)
+        theta = state.theta
         a_hat = np.concatenate([[1.0], theta[:n]])
-        b_hat = theta[n:]
         with np.errstate(over="ignore", invalid="ignore"):
-            x_hat = _simulate(b_hat, a_hat, u, dt, self.hold)
+            x_hat = _simulate(theta[n:], a_hat, data.u, data.dt, self.hold)
         if not np.all(np.isfinite(x_hat)):
             raise IdentificationError(
-                f"the estimated model is unstable and its simulation diverges ({message}); "
-                "try other orders or a longer, richer record"
+                f"the estimated model is unstable and its simulation diverges "
+                f"({state.message}); try other orders or a longer, richer record"
             )
-        k0 = self._discard_index(_stabilise(a_hat)[0], tt)
-        resid = y - x_hat
+        k0 = state.k0
+        resid = data.y - x_hat
         sigma2 = float(np.var(resid[k0:]))
-        zeta = self._last_zeta
-        cov = sigma2 * np.linalg.inv(zeta.T @ zeta)
-        self.theta_ = theta
-        self.model_ = TransferFunction(b_hat, a_hat, self.delay)
-        self.covariance_ = cov
-        self.std_ = np.sqrt(np.diag(cov))
-        self.residual_variance_ = sigma2
-        self.fit_percent_ = fit_percent(y[k0:], x_hat[k0:])
-        self.y_hat_ = x_hat
-        self.residual_check_ = _residual_check(resid[k0:], u[k0:])
-        self.converged_ = converged
-        self.message_ = message
-        self.n_iter_ = n_iter
+        cov = sigma2 * np.linalg.inv(state.zeta.T @ state.zeta)
+        gain = data.sy / data.su  # b in data units = b_scaled * sy / su
+        units = np.concatenate([np.ones(n), np.full(theta.size - n, gain)])
+        self.theta_ = theta * units
+        self.model_ = TransferFunction(self.theta_[n:], a_hat, self.delay)
+        self.covariance_ = cov * np.outer(units, units)
+        self.std_ = np.sqrt(np.diag(self.covariance_))
+        with np.errstate(over="ignore"):  # inf only for data beyond 1e154 in magnitude
+            self.residual_variance_ = float(np.float64(sigma2) * np.float64(data.sy) ** 2)
+        self.fit_percent_ = fit_percent(data.y[k0:], x_hat[k0:])
+        self.y_hat_ = x_hat * data.sy
+        self.residual_check_ = _residual_check(resid[k0:], data.u[k0:])
+        self.converged_ = state.converged
+        self.message_ = state.message
+        self.n_iter_ = state.n_iter
 
     def predict(self, t: ArrayLike, u: ArrayLike) -> FloatArray:
-        """Simulate the fitted model (delay included) for input samples *u* from rest."""
+        """Simulate the fitted model (delay included) for input samples *u* from rest.
+
+        *t* and *u* are checked as in :meth:`fit` (uniform, finite; the delay a
+        whole number of steps).
+        """
         if not hasattr(self, "model_"):
             raise IdentificationError("call fit() before predict()")
-        tt = np.asarray(t, dtype=np.float64)
-        uu = np.asarray(u, dtype=np.float64)
-        dt = float(np.mean(np.diff(tt)))
-        shift = round(self.delay / dt)
+        _, uu, _, dt = _check_data(t, u, np.zeros(np.shape(t)))
+        shift = _delay_shift(self.delay, dt)
         ud = np.concatenate([np.zeros(shift), uu[: uu.size - shift]]) if shift else uu
         return _simulate(self.model_.num, self.model_.den, ud, dt, self.hold)
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, int | np.integer) and not isinstance(value, bool)
+
+
+def _delay_shift(delay: float, dt: float) -> int:
+    """The known delay in whole sampling periods (IdentificationError if it is not whole)."""
+    shift = round(delay / dt)
+    if abs(shift * dt - delay) > 1e-9 * max(1.0, delay):
+        raise IdentificationError(
+            f"delay {delay} s is not a whole number of sampling periods ({dt} s)"
+        )
+    return int(shift)
 
 
 def _residual_check(resid: FloatArray, u: FloatArray, lags: int = 25) -> ResidualCheck:
