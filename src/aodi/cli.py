@@ -27,6 +27,7 @@ from .errors import AodiError
 from .examples import example_names, reproduce
 from .identification import SRIVC, ConvergenceWarning
 from .identification.data import read_csv
+from .report import write_loop_report
 from .reporting import to_jsonable, write_json
 from .summary import LoopSummary, summarize, summary_json
 from .tuning import tune
@@ -55,6 +56,16 @@ def _file_arguments(parser: argparse.ArgumentParser, what: str, suffix: str) -> 
         help=f"JSON file to write (default: CONFIG with the suffix {suffix})",
     )
     parser.add_argument("--json", action="store_true", help="print the JSON on stdout")
+
+
+def _report_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="also write a report into this folder: report.html (self-contained), report.md, "
+        "the figures as PNG and SVG, and analysis.json",
+    )
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -88,6 +99,7 @@ def _build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     _file_arguments(ana, "analysis", ".analysis.json")
+    _report_argument(ana)
     ide = sub.add_parser(
         "identify",
         help="identify a continuous-time transfer function from t,u,y data (SRIVC)",
@@ -121,6 +133,7 @@ def _build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     _file_arguments(des, "analysis", ".analysis.json")
+    _report_argument(des)
 
     tun = sub.add_parser(
         "tune",
@@ -328,13 +341,18 @@ def _run_analyze(args: argparse.Namespace, cfg: AnalysisConfig) -> int:
         "Gp": {"num": design.Gp.num, "den": design.Gp.den},
         **summary_json(s),
     }
-    output = args.output or args.config.with_suffix(".analysis.json")
+    if args.out is not None:
+        write_loop_report(s, args.out, data, title=f"AOD-DI analysis of {args.config.name}")
+    output = args.output or (
+        args.out / "analysis.json" if args.out else args.config.with_suffix(".analysis.json")
+    )
     write_json(output, data)
     if args.json:
         print(json.dumps(to_jsonable(data), indent=2, allow_nan=False))
     else:
         print("\n".join(_verdict_lines(s)))
-        print(f"wrote {output}")
+        print(f"wrote {args.out}/ (report.html, report.md, figures)" if args.out else "", end="")
+        print(("\n" if args.out else "") + f"wrote {output}")
     return 0
 
 

@@ -16,9 +16,20 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
+    from .analysis import Margins, SmallGainResult, TrackingBound
+    from .analysis.curves import LoopCurves
     from .simulation import SimulationResult
 
-__all__ = ["plot_magnitudes", "plot_response", "plot_tracking"]
+__all__ = [
+    "plot_bode",
+    "plot_error_bound",
+    "plot_loop_responses",
+    "plot_magnitudes",
+    "plot_nyquist",
+    "plot_response",
+    "plot_theorem2",
+    "plot_tracking",
+]
 
 
 def plot_magnitudes(
@@ -115,4 +126,143 @@ def plot_response(res: SimulationResult, *, title: str = "", **_: Any) -> Figure
         ax.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title + ("  (diverged)" if res.diverged else ""))
+    return fig
+
+
+def _mark(
+    ax: Any, x: float, y: float, text: str, color: str = "k", offset: tuple[float, float] = (10, 10)
+) -> None:
+    ax.plot([x], [y], "o", color=color, markersize=5)
+    ax.annotate(
+        text, xy=(x, y), xytext=offset, textcoords="offset points", fontsize=8, color=color,
+        bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9},
+    )  # fmt: skip
+
+
+def plot_bode(curves: LoopCurves, margins: Margins, *, title: str = "") -> Figure:
+    """Bode plot of ``L``, ``S`` and ``T`` with the gain and phase margins marked."""
+    fig = Figure(figsize=(7.5, 6.5), layout="constrained")
+    mag, ph = fig.subplots(2, 1, sharex=True)
+    w = curves.omega
+    for z, label, color in ((curves.L, "L = C G", "tab:blue"), (curves.S, "S = P", "tab:red"),
+                            (curves.T, "T = 1 - S", "tab:green")):  # fmt: skip
+        mag.semilogx(w, 20 * np.log10(np.maximum(np.abs(z), 1e-300)), label=label, color=color)
+    mag.axhline(0.0, color="0.5", linewidth=0.8)
+    phase = np.degrees(np.unwrap(np.angle(curves.L)))
+    ph.semilogx(w, phase, color="tab:blue", label="arg L")
+    ph.axhline(-180.0, color="0.5", linewidth=0.8, linestyle=":")
+    if margins.gain_crossover is not None:
+        wc = margins.gain_crossover
+        _mark(mag, wc, 0.0, f"PM {margins.phase_margin:.1f} deg at {wc:.3g} rad/s",
+              offset=(-175, -30))  # fmt: skip
+        ph.axvline(wc, color="0.6", linewidth=0.8, linestyle="--")
+    if margins.phase_crossover is not None:
+        wp = margins.phase_crossover
+        _mark(mag, wp, -margins.gain_margin_db, f"GM {margins.gain_margin_db:.1f} dB at {wp:.3g}",
+              offset=(12, -22))  # fmt: skip
+    if margins.modulus_frequency is not None:
+        _mark(mag, margins.modulus_frequency, -20 * np.log10(margins.modulus_margin),
+              f"max |S| = 1/{margins.modulus_margin:.3g}", color="tab:red",
+              offset=(12, 14))  # fmt: skip
+    mag.set_ylabel("magnitude (dB)")
+    mag.set_ylim(max(-120.0, mag.get_ylim()[0]), min(120.0, mag.get_ylim()[1]))
+    ph.set_ylabel("phase of L (deg)")
+    ph.set_xlabel("frequency  $\\omega$  (rad/s)")
+    for ax in (mag, ph):
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    fig.suptitle(title or "Bode plot of the loop")
+    return fig
+
+
+def plot_nyquist(curves: LoopCurves, margins: Margins, *, title: str = "") -> Figure:
+    """Nyquist plot of ``L`` near ``-1``: the unit circle, the modulus-margin circle, margins.
+
+    ``L`` of the AOD-DI loop is infinite at ``w = 0`` (integral action), so the
+    view is the region around ``-1``; with a delay ``L`` spirals into the origin.
+    """
+    fig = Figure(figsize=(6.5, 6.0), layout="constrained")
+    ax = fig.subplots()
+    L = curves.L
+    ax.plot(L.real, L.imag, color="tab:blue", linewidth=1.3, label="L(j w), w > 0")
+    ax.plot(L.real, -L.imag, color="tab:blue", linewidth=0.8, linestyle="--", label="w < 0")
+    th = np.linspace(0.0, 2 * np.pi, 361)
+    ax.plot(np.cos(th), np.sin(th), color="0.6", linewidth=0.8, linestyle=":", label="|L| = 1")
+    mm = margins.modulus_margin
+    if np.isfinite(mm):
+        ax.plot(-1 + mm * np.cos(th), mm * np.sin(th), color="tab:red", linewidth=0.9,
+                label=f"modulus margin {mm:.3g}")  # fmt: skip
+    ax.plot([-1.0], [0.0], "r+", markersize=12, markeredgewidth=2)
+    if margins.gain_crossover is not None:
+        pm = np.radians(margins.phase_margin)
+        _mark(ax, -np.cos(pm), -np.sin(pm), f"PM {margins.phase_margin:.1f} deg")
+    if margins.phase_crossover is not None:
+        _mark(ax, -1.0 / margins.gain_margin, 0.0, f"GM {margins.gain_margin:.3g}")
+    note = f"delay {curves.delay:g} s; delay margin {margins.delay_margin:.3g} s"
+    ax.annotate(note, xy=(0.02, 0.02), xycoords="axes fraction", fontsize=8)
+    ax.set_xlim(-3.0, 2.0)
+    ax.set_ylim(-2.5, 2.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Re L")
+    ax.set_ylabel("Im L")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(title or "Nyquist plot of L = C G")
+    return fig
+
+
+def plot_theorem2(curves: LoopCurves, peak: SmallGainResult, *, title: str = "") -> Figure:
+    """``|1 - G Gp^-1|``, ``|Q|`` and their product against 1 (Theorem 2), the peak marked."""
+    marker = (peak.omega, peak.peak) if peak.bounded and peak.omega > 0 else None
+    return plot_magnitudes(
+        curves.omega,
+        {
+            "|1 - G/Gp|": curves.uncertainty,
+            "|Q|": curves.Q,
+            "|(1 - G/Gp) Q|": np.maximum(curves.theorem2, 1e-300),
+        },
+        title=title or "Theorem 2: the small-gain curve against 1",
+        marker=marker,
+    )
+
+
+def plot_loop_responses(step: SimulationResult, sine: SimulationResult) -> Figure:
+    """Step and sine responses side by side: r and y, the control u, the error e."""
+    fig = Figure(figsize=(10.0, 7.5), layout="constrained")
+    axes = fig.subplots(3, 2, sharex="col")
+    for j, (name, res) in enumerate((("step reference", step), ("sine reference", sine))):
+        top, mid, bottom = axes[:, j]
+        top.plot(res.t, res.r, "k--", linewidth=1.1, label="r")
+        top.plot(res.t, res.y, color="tab:blue", linewidth=1.3, label="y")
+        top.set_title(name + ("  (diverged)" if res.diverged else ""))
+        mid.plot(res.t, res.u, color="tab:green", linewidth=1.1)
+        bottom.plot(res.t, res.e, color="tab:red", linewidth=1.1)
+        top.legend(loc="best", fontsize=8)
+        for ax, label in ((top, "r, y"), (mid, "u"), (bottom, "e = r - y")):
+            ax.set_ylabel(label)
+            ax.grid(True, alpha=0.3)
+        bottom.set_xlabel("t (s)")
+    return fig
+
+
+def plot_error_bound(
+    bound: TrackingBound | None, runs: Sequence[tuple[str, SimulationResult]]
+) -> Figure:
+    """Theorem 3: ``||P||_L1 ||r||_inf`` beside the largest ``|e|`` each run reached."""
+    fig = Figure(figsize=(6.5, 4.0), layout="constrained")
+    ax = fig.subplots()
+    names = [n for n, _ in runs]
+    reached = [r.max_abs_error() for _, r in runs]
+    x = np.arange(len(runs))
+    ax.bar(x - 0.2, reached, width=0.4, color="tab:red", label="max |e| reached")
+    if bound is not None:
+        limits = [bound.bound(float(np.max(np.abs(r.r)))) for _, r in runs]
+        ax.bar(x + 0.2, limits, width=0.4, color="0.6", label="bound ||P||_L1 ||r||_inf")
+        ax.set_title(f"Theorem 3: ||P||_L1 = {bound.P_L1:.4g}")
+    else:
+        ax.set_title("Theorem 3: no bound (the loop is unstable)")
+    ax.set_xticks(x, names)
+    ax.set_ylabel("|e|")
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
     return fig

@@ -125,6 +125,8 @@ def stability_json(verdict: StabilityVerdict, margins: Margins) -> dict[str, Any
             "gain_crossover": margins.gain_crossover,
             # an unstable loop tolerates no extra delay; the crossing formula means nothing
             "delay_margin": margins.delay_margin if verdict.stable else 0.0,
+            "modulus_margin": margins.modulus_margin,
+            "modulus_frequency": margins.modulus_frequency,
         },
     }
 

@@ -24,6 +24,7 @@ from .analysis import (
     stability_margins,
     tracking_error_bound,
 )
+from .analysis.curves import LoopCurves, loop_curves
 from .controller import AODIDesign
 from .loop import ClosedLoop, Plant
 from .reporting import small_gain_json, stability_json
@@ -48,6 +49,7 @@ class LoopSummary:
     step: SimulationResult
     sine: SimulationResult
     t_final: float
+    curves: LoopCurves
 
     @property
     def design(self) -> AODIDesign:
@@ -85,7 +87,8 @@ def summarize(
     t = time_grid(t_final, dt)
     step = simulate(loop, t, filtered_step(reference_start))
     sine = simulate(loop, t, filtered_sine(reference_start))
-    return LoopSummary(loop, sg, verdict, margins, bound, step, sine, float(t[-1]))
+    curves = loop_curves(loop)
+    return LoopSummary(loop, sg, verdict, margins, bound, step, sine, float(t[-1]), curves)
 
 
 def _response_json(sim: SimulationResult, kind: str) -> dict[str, Any]:

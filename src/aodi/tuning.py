@@ -29,8 +29,7 @@ from typing import Literal
 import numpy as np
 from tqdm import tqdm
 
-from .analysis import closed_loop_stability, peak_magnitude, stability_margins
-from .analysis._grid import frequency_grid, rolloff_frequency
+from .analysis import closed_loop_stability, stability_margins
 from .controller import AODIDesign, lowpass, minimum_filter_order
 from .errors import AssumptionError, ModelError
 from .loop import ClosedLoop, Plant
@@ -74,14 +73,6 @@ class TuneResult:
         return min(c.margin for c in self.checks)
 
 
-def _modulus_margin(loop: ClosedLoop) -> float:
-    """``1 / sup |P|``; above where ``|L| < 1e-3`` the delay moves ``|P|`` by under 1e-3."""
-    models = [loop.design.Gp, loop.design.Q, loop.G]
-    top = rolloff_frequency(lambda w: np.abs(loop.loop_gain(w)), models, level=1e-3)
-    grid = frequency_grid(models, delay=loop.delay, delay_until=top)
-    return 1.0 / peak_magnitude(loop.sensitivity, grid).peak
-
-
 def check_plants(
     design: AODIDesign, plants: Sequence[Plant], margin: MarginKind = "delay"
 ) -> tuple[PlantCheck, ...]:
@@ -92,7 +83,8 @@ def check_plants(
         if not closed_loop_stability(loop).stable:
             out.append(PlantCheck(False, 0.0))
             continue
-        m = stability_margins(loop).delay_margin if margin == "delay" else _modulus_margin(loop)
+        margins = stability_margins(loop)
+        m = margins.delay_margin if margin == "delay" else margins.modulus_margin
         out.append(PlantCheck(True, float(m)))
     return tuple(out)
 

@@ -11,7 +11,9 @@ conventions of MATLAB's ``allmargin`` / python-control's
   where ``|L| < 1e-3`` (above 60 dB of margin; a delay makes infinitely
   many) are not listed;
 * delay margin: the least extra input delay that destabilises the loop,
-  ``min over w_c of PM_rad / w_c`` with ``PM_rad`` wrapped to [0, 2 pi).
+  ``min over w_c of PM_rad / w_c`` with ``PM_rad`` wrapped to [0, 2 pi);
+* modulus margin: the distance from ``L`` to ``-1``, ``min |1 + L| = 1 / sup |S|``
+  (``S = P``, the sensitivity), its supremum refined as in Theorem 2's peak.
 
 Crossings are bracketed on a grid that resolves the delay and refined by
 Brent's method (:func:`scipy.optimize.brentq`) to ``xtol = 1e-12 w``.
@@ -30,6 +32,7 @@ from scipy.optimize import brentq
 
 from ..loop import ClosedLoop
 from ._grid import frequency_grid, rolloff_frequency
+from .smallgain import peak_magnitude
 
 #: Phase crossovers where |L| is below this (gain margin above 60 dB) are not listed.
 MIN_LOOP_GAIN = 1e-3
@@ -54,6 +57,8 @@ class Margins:
     delay_margin: float
     gain_crossovers: tuple[float, ...]
     phase_crossovers: tuple[float, ...]
+    modulus_margin: float = math.inf
+    modulus_frequency: float | None = None
 
 
 def _crossings(
@@ -135,4 +140,8 @@ def stability_margins(loop: ClosedLoop) -> Margins:
     else:
         gm, w_p = math.inf, None
     gm_db = 20 * math.log10(gm) if math.isfinite(gm) else math.inf
-    return Margins(gm, gm_db, w_p, pm, w_c, dm, tuple(wc), tuple(wp))
+    # above where |L| < MIN_LOOP_GAIN the delay moves |S| by under 1e-3 of its size
+    s_peak = peak_magnitude(loop.sensitivity, w)
+    return Margins(
+        gm, gm_db, w_p, pm, w_c, dm, tuple(wc), tuple(wp), 1.0 / s_peak.peak, s_peak.omega
+    )

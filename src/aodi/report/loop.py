@@ -1,0 +1,147 @@
+"""The report of one loop: figures (PNG and SVG), ``report.md``, ``report.html``, the JSON.
+
+Every number comes from the :class:`~aodi.summary.LoopSummary` (computed once);
+nothing here runs a theorem or a simulation. The files are written into a
+temporary folder beside the target and moved into place only when all of
+them exist, so a failure never leaves a half-written report.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .. import plotting
+from ..models import TransferFunction
+from ..reporting import tf_text, to_jsonable
+from ..summary import LoopSummary
+from .document import Document
+
+__all__ = ["FIGURES", "loop_document", "write_loop_report"]
+
+#: The figures of a loop report: file stem, caption and how it is drawn from the summary.
+FIGURES: list[tuple[str, str, Callable[[LoopSummary], Figure]]] = [
+    ("bode", "Bode plot of L = C G, S and T, with the gain, phase and modulus margins",
+     lambda s: plotting.plot_bode(s.curves, s.margins)),
+    ("nyquist", "Nyquist plot of L near -1, with the unit circle and the modulus-margin circle",
+     lambda s: plotting.plot_nyquist(s.curves, s.margins)),
+    ("theorem2", "Theorem 2: |(1 - G Gp^-1) Q| against 1",
+     lambda s: plotting.plot_theorem2(s.curves, s.small_gain)),
+    ("responses", "Step and sine responses to r = yd/(s+1): output, control effort, error",
+     lambda s: plotting.plot_loop_responses(s.step, s.sine)),
+    ("error_bound", "Theorem 3: the bound ||P||_L1 ||r||_inf beside the error reached",
+     lambda s: plotting.plot_error_bound(s.bound, [("step", s.step), ("sine", s.sine)])),
+]  # fmt: skip
+
+
+def _tf(tf: TransferFunction) -> str:
+    text = tf_text(tf.num.tolist(), tf.den.tolist())
+    return text + (f" e^(-{tf.delay:g} s)" if tf.delay else "")
+
+
+def _model_text(s: LoopSummary) -> list[list[str]]:
+    d, G = s.design, s.G
+    if isinstance(G, TransferFunction):
+        plant = _tf(G)
+    else:
+        plant = f"{type(G).__name__} with {G.n_inputs} input(s), delay {G.delay:g} s"
+    return [
+        ["G (true plant)", plant],
+        ["Gp (primary model)", _tf(d.Gp)],
+        ["Q (filter)", _tf(d.Q)],
+        ["C = Q/((1 - Q) Gp)", _tf(d.equivalent_controller)],
+    ]
+
+
+def _fmt(x: float | None, unit: str = "", digits: int = 4) -> str:
+    if x is None:
+        return "none"
+    return f"{x:.{digits}g}{unit}" if np.isfinite(x) else "infinite"
+
+
+def _verdict_rows(s: LoopSummary) -> list[list[str]]:
+    st, m, sg, b = s.stability, s.margins, s.small_gain, s.bound
+    dm = _fmt(m.delay_margin, " s") if st.stable else "0 (the loop is unstable)"
+    rows = [
+        ["Theorem 1 (exact)", "stable" if st.stable else "UNSTABLE", st.reason],
+        ["rightmost pole", _fmt(st.max_real_part, digits=6) + " (real part)",
+         f"+- {_fmt(st.max_real_part_error, digits=2)}; {st.method}"],
+        ["gain margin", _fmt(m.gain_margin) + f" ({_fmt(m.gain_margin_db, ' dB', 3)})",
+         f"at {_fmt(m.phase_crossover, ' rad/s')}"],
+        ["phase margin", _fmt(m.phase_margin, " deg"), f"at {_fmt(m.gain_crossover, ' rad/s')}"],
+        ["delay margin", dm, "extra input delay that destabilises the loop"],
+        ["modulus margin", _fmt(m.modulus_margin),
+         f"min |1 + L|, at {_fmt(m.modulus_frequency, ' rad/s')}"],
+        ["Theorem 2 (small gain)", "holds" if sg.proves_stability else "does not prove",
+         sg.reason],
+    ]  # fmt: skip
+    if b is None:
+        rows.append(["Theorem 3", "no bound", "the loop is unstable: ||P||_L1 is infinite"])
+    else:
+        zero = "yes" if b.constant_error_vanishes else f"no, P(0) = {b.P_dc:.3g}"
+        rows.append(["Theorem 3", f"||P||_L1 = {b.P_L1:.6g}",
+                     f"+- {b.tail_bound:.1e}; constant r - d leaves no error: {zero}"])  # fmt: skip
+    for name, run in (("step", s.step), ("sine", s.sine)):
+        if run.diverged:
+            rows.append([f"{name} response", "DIVERGED", f"at t = {run.t[-1]:.3g} s"])
+        else:
+            rows.append([f"{name} response", f"max |e| = {run.max_abs_error():.4g}",
+                         f"final |e| = {run.final_abs_error():.3g}"])  # fmt: skip
+    return rows
+
+
+def loop_document(s: LoopSummary, title: str) -> Document:
+    """The report's content (numbers from *s* only), ready for Markdown and HTML."""
+    doc = Document(title)
+    doc.heading("The loop")
+    doc.table(["model", "transfer function"], _model_text(s))
+    doc.paragraph(
+        "AOD-DI is the internal-model-control (IMC) structure of Garcia and Morari (1982): "
+        "u = Gp^-1 Q (r - y + Gp u). Theorem 1 is the exact closed-loop verdict; Theorem 2 "
+        "(Corollary 1) is IMC's robust-stability test; Theorem 3 bounds the tracking error."
+    )
+    doc.heading("Verdicts")
+    doc.table(["what", "result", "detail"], _verdict_rows(s))
+    doc.heading("Figures")
+    for stem, caption, _ in FIGURES:
+        doc.figure(f"{stem}.png", caption)
+    return doc
+
+
+def write_loop_report(s: LoopSummary, out: Path, data: dict[str, Any], *, title: str) -> list[Path]:
+    """Write the figures (PNG, SVG), ``report.md``, ``report.html`` and ``analysis.json``.
+
+    *data* is the JSON document (from :func:`aodi.summary.summary_json`). Returns the
+    paths written. Refuses an *out* that exists and is not a folder.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(20, "exists and is not a folder", str(out))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}-", dir=out.parent))
+    try:
+        for stem, _, draw in FIGURES:
+            fig = draw(s)
+            fig.savefig(tmp / f"{stem}.png", dpi=110)
+            fig.savefig(tmp / f"{stem}.svg")
+        doc = loop_document(s, title)
+        (tmp / "report.md").write_text(doc.markdown())
+        (tmp / "report.html").write_text(doc.html(tmp))
+        text = json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n"
+        (tmp / "analysis.json").write_text(text)
+        out.mkdir(exist_ok=True)
+        written = []
+        for f in sorted(tmp.iterdir()):
+            target = out / f.name
+            f.replace(target)
+            written.append(target)
+        return written
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
