@@ -27,12 +27,16 @@ from .errors import (
     AodiError,
     AssumptionError,
     ConfigError,
+    ConvergenceWarning,
     DelayError,
+    IdentificationError,
     ModelError,
     NumericalError,
+    ResourceLimitError,
     SignalError,
 )
 from .identification import SRIVC, approximate, select_order
+from .limits import Limits, current_limits, override
 from .loop import ClosedLoop
 from .models import TransferFunction
 from .simulation import SimulationResult, simulate
@@ -48,10 +52,14 @@ __all__ = [
     "AssumptionError",
     "ClosedLoop",
     "ConfigError",
+    "ConvergenceWarning",
     "DelayError",
     "DelayedSystem",
+    "IdentificationError",
+    "Limits",
     "ModelError",
     "NumericalError",
+    "ResourceLimitError",
     "SignalError",
     "SimulationResult",
     "StateSpace",
@@ -59,8 +67,10 @@ __all__ = [
     "__version__",
     "approximate",
     "closed_loop_stability",
+    "current_limits",
     "lowpass",
     "minimum_filter_order",
+    "override",
     "relative_peak",
     "select_order",
     "simulate",

@@ -43,6 +43,21 @@ def minimum_filter_order(Gp: TransferFunction) -> int:
     N is at least 1 because ``Q`` must be strictly proper for the observer
     loop to be well posed (the paper's Section II) and ``1 - Q`` must vanish
     at ``s = 0`` only, not identically.
+
+    Parameters
+    ----------
+    Gp : TransferFunction
+        The primary model.
+
+    Returns
+    -------
+    int
+        The smallest admissible filter order.
+
+    Examples
+    --------
+    >>> minimum_filter_order(TransferFunction([1.0], [1.0, 2.0, 1.0]))
+    2
     """
     return max(1, Gp.relative_degree)
 
@@ -50,7 +65,30 @@ def minimum_filter_order(Gp: TransferFunction) -> int:
 def lowpass(eps: float, order: int = 1) -> TransferFunction:
     """The paper's filter family ``Q(s) = 1 / (eps s + 1)^order``, with ``Q(0) = 1`` exactly.
 
-    Raises ModelError for ``eps <= 0`` or an order below one.
+    Parameters
+    ----------
+    eps : float
+        Time constant (s), finite and > 0; ``1/eps`` is the filter's bandwidth.
+    order : int, optional
+        ``N``, at least 1 (and at most ``max_filter_order`` of :mod:`aodi.limits`).
+
+    Returns
+    -------
+    TransferFunction
+        ``Q`` with a monic denominator ``(s + 1/eps)^N`` and numerator ``(1/eps)^N``.
+
+    Raises
+    ------
+    ModelError
+        For an ``eps`` that is not finite and positive, an order that is not an
+        integer >= 1, or a filter that overflows float64.
+    ResourceLimitError
+        For an order above the limit.
+
+    Examples
+    --------
+    >>> lowpass(0.5, 2).den.tolist()
+    [1.0, 4.0, 4.0]
     """
     e = as_float(eps, "the filter time constant eps", positive=True)
     order = as_int(order, "the filter order N", minimum=1)
@@ -68,6 +106,21 @@ def lowpass(eps: float, order: int = 1) -> TransferFunction:
 @dataclass(frozen=True)
 class AODIDesign:
     """An AOD-DI controller built from a primary model ``Gp`` and a filter ``Q``.
+
+    Parameters
+    ----------
+    Gp : TransferFunction
+        The primary model: delay-free, stable and minimum phase.
+    Q : TransferFunction
+        The low-pass filter: stable, strictly proper, ``Q(0) = 1``, of relative
+        degree at least that of ``Gp``.
+
+    Raises
+    ------
+    AssumptionError
+        For each of the paper's assumptions below that the pair violates.
+    ModelError
+        If ``Gp`` or ``Q`` is not a :class:`~aodi.models.TransferFunction`.
 
     The paper's assumptions are checked at construction; each violation
     raises :class:`~aodi.errors.AssumptionError` naming it and the fix:

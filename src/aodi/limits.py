@@ -41,7 +41,7 @@ __all__ = ["Limits", "check_limit", "current_limits", "override"]
 class Limits:
     """Upper bounds on the size of one computation.
 
-    Attributes
+    Parameters
     ----------
     max_samples
         Time points of one simulation (``t_final / dt + 1``), and of one time grid.
@@ -78,13 +78,35 @@ _CURRENT: contextvars.ContextVar[Limits] = contextvars.ContextVar("aodi_limits")
 
 
 def current_limits() -> Limits:
-    """The limits in force here (the defaults unless inside :func:`override`)."""
+    """The limits in force here (the defaults unless inside :func:`override`).
+
+    Returns
+    -------
+    Limits
+        The limits of the current context (thread or task).
+    """
     return _CURRENT.get(_DEFAULT)
 
 
 @contextlib.contextmanager
 def override(**changes: int) -> Iterator[Limits]:
-    """Raise (or lower) limits inside a ``with`` block: ``with override(max_samples=10**8):``."""
+    """Raise (or lower) limits inside a ``with`` block: ``with override(max_samples=10**8):``.
+
+    Parameters
+    ----------
+    **changes : int
+        New values of :class:`Limits` fields; the others keep their values.
+
+    Returns
+    -------
+    contextmanager
+        Yields the limits in force inside the block; they are restored after it.
+
+    Raises
+    ------
+    ModelError
+        For an unknown limit name or a value that is not a positive integer.
+    """
     known = {f.name for f in fields(Limits)}
     unknown = sorted(set(changes) - known)
     if unknown:

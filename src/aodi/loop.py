@@ -81,6 +81,22 @@ FloatArray = NDArray[np.float64]
 class ClosedLoop:
     """The loop ``u = C (r - y)``, ``y = G u + d`` with ``C`` the AOD-DI controller.
 
+    Parameters
+    ----------
+    design : AODIDesign
+        The controller (``Gp`` and ``Q``).
+    G : TransferFunction, StateSpace or DelayedSystem
+        The true plant; a state-space plant's first input is ``u``, its further
+        inputs load disturbances, its only output ``y``.
+
+    Raises
+    ------
+    ModelError
+        If *design* or *G* has the wrong type, or *G* has more than one output.
+
+    Examples
+    --------
+
     >>> from aodi.controller import AODIDesign
     >>> Gp = TransferFunction([1.0], [1.0, 1.0])
     >>> loop = ClosedLoop(AODIDesign.from_eps(Gp, 0.1), Gp)   # G == Gp

@@ -60,7 +60,24 @@ GRID_RTOL = 1e-9
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """A closed-loop time response. Arrays share the time axis ``t``."""
+    """A closed-loop time response. Arrays share the time axis ``t``.
+
+    Parameters
+    ----------
+    t : ndarray
+        Time (s), uniform, up to the end or to where the response diverged.
+    r, d : ndarray
+        Reference and output disturbance.
+    y, u, e, d_l_hat : ndarray
+        Output, control, tracking error ``r - y`` and the observer's estimate of
+        the lumped disturbance ``y - Gp u``.
+    diverged : bool
+        True if the response passed the divergence limit (it then stops there).
+    dt : float
+        The step (s).
+    delay : float
+        The plant's delay (s).
+    """
 
     t: FloatArray
     r: FloatArray
@@ -272,6 +289,36 @@ def simulate(
     (a state-space plant's inputs after ``u``): one signal, or a list with one
     per load. See the module docstring for the method and its accuracy.
 
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The loop to simulate, from rest.
+    t : array_like
+        Uniform time grid (s); a plant delay must be a whole number of its steps.
+    r, d : array_like, float, callable or None
+        Reference and output disturbance: samples, a constant, or ``f(t)``.
+    load : signal or list of signals, optional
+        Load disturbances of a state-space plant (its inputs after ``u``).
+    divergence_limit : float, optional
+        A response larger than this (times the largest input) counts as diverged.
+
+    Returns
+    -------
+    SimulationResult
+        ``y``, ``u``, ``e``, ``d_l_hat`` at the samples, cut where it diverged.
+
+    Raises
+    ------
+    SignalError
+        For a grid that is not uniform and increasing, or signals of the wrong
+        shape or with NaN.
+    DelayError
+        For a delay that is not a whole number of steps.
+    ResourceLimitError
+        For a run longer or larger than :mod:`aodi.limits` allows.
+
+    Examples
+    --------
     >>> from aodi.models import TransferFunction
     >>> from aodi.controller import AODIDesign
     >>> from aodi.signals import time_grid

@@ -51,6 +51,25 @@ class StateSpace:
 
     The delay, in seconds, acts on every input. Shapes are checked: ``A`` is
     ``n x n``, ``B`` is ``n x m``, ``C`` is ``p x n``, ``D`` is ``p x m``.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        The matrices (finite); stored as read-only float arrays.
+    delay : float, optional
+        Input delay in seconds (``>= 0``), kept exact.
+
+    Raises
+    ------
+    ModelError
+        For shapes that do not fit, non-finite entries or a negative delay.
+    ResourceLimitError
+        For more states than ``max_model_order`` of :mod:`aodi.limits`.
+
+    Examples
+    --------
+    >>> StateSpace([[-1.0]], [[1.0]], [[2.0]], [[0.0]]).poles().real.tolist()
+    [-1.0]
     """
 
     __slots__ = ("A", "B", "C", "D", "delay")

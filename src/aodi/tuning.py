@@ -103,8 +103,39 @@ def tune(
 ) -> TuneResult:
     """The widest-bandwidth filter that keeps every plant stable with the required margin.
 
-    *orders* defaults to ``[minimum_filter_order(Gp)]``. Raises
-    AssumptionError if no ``eps`` of the scan satisfies the constraint.
+    Parameters
+    ----------
+    Gp : TransferFunction
+        The primary model shared by every loop.
+    plants : sequence of TransferFunction, StateSpace or DelayedSystem
+        The set of true plants the filter must work for.
+    orders : sequence of int, optional
+        Filter orders ``N`` to try; default ``[minimum_filter_order(Gp)]``.
+    margin : {"delay", "modulus"}, optional
+        The margin each loop must keep: extra input delay (s), or ``min |1 + L|``.
+    required : float, optional
+        The margin every plant must have.
+    eps_range : (float, float), optional
+        The range of ``eps`` scanned (log-spaced) before bisection.
+    points : int, optional
+        Points of the scan.
+    rtol : float, optional
+        Relative accuracy of the bisection on ``eps``.
+    progress : bool, optional
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    TuneResult
+        The smallest feasible ``eps`` (widest bandwidth), its order ``N`` and each
+        plant's verdict and margin.
+
+    Raises
+    ------
+    AssumptionError
+        If no ``eps`` of the scan satisfies the constraint.
+    ModelError
+        For an empty plant set or an unknown margin kind.
     """
     if not plants:
         raise ModelError("tune needs at least one plant")

@@ -402,6 +402,26 @@ def tracking_error_bound(loop: ClosedLoop, *, rtol: float = 1e-9) -> TrackingBou
     conditioned); a delayed one :func:`l1_norm_delayed`, whose error estimate
     is returned as ``tail_bound``. Raises AssumptionError if the loop is
     unstable (Theorem 3 presupposes Theorem 1 or 2).
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        A stable loop.
+    rtol : float, optional
+        Relative accuracy of the L1 norm of a delay-free loop (delayed loops use
+        at least ``1e-6``).
+
+    Returns
+    -------
+    TrackingBound
+        ``P_L1`` with its error bound ``tail_bound``, and ``|P(0)|``.
+
+    Raises
+    ------
+    AssumptionError
+        If the loop is unstable.
+    ResourceLimitError
+        If the integration needs more steps than ``max_l1_steps`` allows.
     """
     p_dc = float(abs(loop.sensitivity(np.array([0.0]))[0]))
     if loop.delay:

@@ -87,8 +87,21 @@ def _crossings(
 
 
 def stability_margins(loop: ClosedLoop) -> Margins:
-    """Gain, phase and delay margins of *loop* (see the module docstring).
+    """Gain, phase, delay and modulus margins of *loop* (see the module docstring).
 
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The loop; ``L = C G`` with the plant's delay exact.
+
+    Returns
+    -------
+    Margins
+        The margins and crossover frequencies (``inf`` and ``None`` where a
+        crossing does not exist).
+
+    Examples
+    --------
     >>> from aodi.models import TransferFunction
     >>> from aodi.controller import AODIDesign
     >>> Gp = TransferFunction([1.0], [1.0, 1.0])

@@ -213,6 +213,26 @@ def _verdict(res: PeakResult, G: Plant, what: str) -> SmallGainResult:
 def small_gain(design: AODIDesign, G: Plant) -> SmallGainResult:
     """Theorem 2: ``sup_w |(1 - G Gp^-1) Q (j w)|`` and whether it is below one.
 
+    Parameters
+    ----------
+    design : AODIDesign
+        The controller (``Gp``, ``Q``).
+    G : TransferFunction, StateSpace or DelayedSystem
+        The true plant (delay exact).
+
+    Returns
+    -------
+    SmallGainResult
+        The peak (``inf`` for a plant pole on the axis), where it occurs, whether
+        it is below 1, whether the theorem applies (``G`` stable), and why.
+
+    Raises
+    ------
+    ResourceLimitError
+        If resolving a long delay needs more frequency points than the limit.
+
+    Examples
+    --------
     >>> from aodi.models import TransferFunction
     >>> Gp = TransferFunction([1.0], [1.0, 1.0])
     >>> G = TransferFunction([10.0], [1.0, 11.0, 10.0])   # Gp / (0.1 s + 1)
@@ -232,6 +252,18 @@ def small_gain(design: AODIDesign, G: Plant) -> SmallGainResult:
 
 def relative_peak(design: AODIDesign, G: Plant) -> SmallGainResult:
     """Corollary 1: ``sup_w |Delta Q (j w)|`` with ``Delta = (G - Gp) / Gp``.
+
+    Parameters
+    ----------
+    design : AODIDesign
+        The controller (``Gp``, ``Q``).
+    G : TransferFunction, StateSpace or DelayedSystem
+        The true plant (delay exact).
+
+    Returns
+    -------
+    SmallGainResult
+        As :func:`small_gain`, evaluated through the relative error ``Delta``.
 
     Mathematically equal to :func:`small_gain` (``(1 - G Gp^-1) Q = -Delta Q``);
     evaluated through ``Delta`` so that a user can inspect the relative error.

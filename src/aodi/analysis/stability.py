@@ -176,8 +176,30 @@ def eigenvalue_bounds(A: NDArray[np.float64]) -> tuple[NDArray[np.complex128], N
 
 
 def closed_loop_stability(loop: ClosedLoop) -> StabilityVerdict:
-    """Exact stability verdict for *loop* (see the module docstring for the methods).
+    """Exact stability verdict for *loop* (Theorem 1; see the module docstring for the methods).
 
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The AOD-DI loop around its true plant (a delay is handled exactly).
+
+    Returns
+    -------
+    StabilityVerdict
+        Stable or not, the number of unstable poles, the rightmost pole with its
+        rounding bound, and the reason in one sentence.
+
+    Raises
+    ------
+    NumericalError
+        If the argument principle cannot resolve the phase of a delayed loop and
+        no unstable mode is found either.
+    ResourceLimitError
+        If such a count would need more frequency points than the limit allows
+        and no unstable mode is found.
+
+    Examples
+    --------
     >>> from aodi.controller import AODIDesign
     >>> G = TransferFunction([1e10], [1.0, 1.0])          # a plant in other units
     >>> design = AODIDesign.from_eps(TransferFunction([2.0], [1.0, 4.0]), 0.1)

@@ -63,6 +63,36 @@ def approximate(
 ) -> ApproximationResult:
     """Fit ``Gp`` of orders ``(n, m)`` to *G* over ``[0, band]`` rad/s (see the module docstring).
 
+    Parameters
+    ----------
+    G : TransferFunction, StateSpace or DelayedSystem
+        The model to approximate (its delay, if any, is part of what is fitted).
+    n, m : int
+        Denominator and numerator degrees of ``Gp`` (``1 <= n``, ``0 <= m <= n``).
+    band : float
+        Upper edge of the fitted band (rad/s); the fit uses ``points`` log-spaced
+        frequencies over three decades below it, and ``w = 0``.
+    points : int, optional
+        Number of frequencies in the band.
+    Q : TransferFunction, optional
+        A filter whose small-gain peak with the fitted ``Gp`` is reported.
+    sk_iterations : int, optional
+        Sanathanan-Koerner iterations of the starting linear fit.
+
+    Returns
+    -------
+    ApproximationResult
+        The fitted ``model`` (stable, minimum phase), its worst magnitude and phase
+        errors over the band, and the small-gain peak for ``Q``.
+
+    Raises
+    ------
+    ModelError
+        For orders or a band that are not valid, or a ``G`` that vanishes or is
+        infinite in the band.
+
+    Examples
+    --------
     >>> G = TransferFunction([10.0], [1.0, 11.0, 10.0])    # 10/((s+1)(s+10))
     >>> res = approximate(G, 1, 0, 0.5)                     # first order below 0.5 rad/s
     >>> round(res.model.dcgain(), 2), res.max_magnitude_error_db < 0.2

@@ -50,6 +50,30 @@ def select_order(
 
     Candidates that cannot be fitted are left out; if none can, the first
     error is raised.
+
+    Parameters
+    ----------
+    t, u, y : array_like
+        Uniformly sampled time, input and output.
+    candidates : iterable of (n, m) or (n, m, delay)
+        Orders (and optionally a known delay in seconds) to try.
+    criterion : {"aic", "bic", "validation"}, optional
+        How to rank the fitted candidates (see above).
+    validation_fraction : float, optional
+        Share of the record kept for validation with ``criterion="validation"``.
+    hold : {"zoh", "foh"}, optional
+        Inter-sample behaviour of ``u``.
+
+    Returns
+    -------
+    list of Candidate
+        The fitted candidates with their scores, best first.
+
+    Raises
+    ------
+    IdentificationError
+        For an unknown criterion, a bad validation fraction, or when no candidate
+        can be fitted.
     """
     tt = np.asarray(t, dtype=np.float64)
     uu = np.asarray(u, dtype=np.float64)

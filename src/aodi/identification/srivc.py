@@ -207,9 +207,10 @@ class SRIVC:
         Seconds at the start left out of the estimation (default: ten time
         constants of the slowest prefilter pole of the first auxiliary model).
 
-    Attributes (after :meth:`fit`)
-    --------------------------------
+    Attributes
+    ----------
     model_ : TransferFunction
+        The estimate (set by :meth:`fit`, like every attribute ending in ``_``).
     theta_ : ndarray, ``[a_1..a_n, b_0..b_m]``
     covariance_ : ndarray
     std_ : ndarray (standard deviations of ``theta_``)
