@@ -76,3 +76,43 @@ def test_identify_bad_order(capsys, tmp_path):
         main(["identify", "x.csv", "--order", "1"])
     assert exc.value.code == 2
     assert "n,m" in capsys.readouterr().err
+
+
+def test_design_fits_once_and_reads_the_data_once(data_csv, tmp_path, capsys, monkeypatch):
+    # issue 8: validation and the command used to run read_csv and SRIVC.fit twice each
+    from aodi import config
+    from aodi.identification import SRIVC
+
+    calls = {"fit": 0, "read": 0}
+    fit, read = SRIVC.fit, config.read_csv
+
+    def counting_fit(self, *a, **k):
+        calls["fit"] += 1
+        return fit(self, *a, **k)
+
+    def counting_read(*a, **k):
+        calls["read"] += 1
+        return read(*a, **k)
+
+    monkeypatch.setattr(SRIVC, "fit", counting_fit)
+    monkeypatch.setattr(config, "read_csv", counting_read)
+    cfg = tmp_path / "d.toml"
+    cfg.write_text(
+        "[plant]\nnum = [2.0]\nden = [1.0, 0.5]\n"
+        "[primary.identify]\ndata = 'data.csv'\norder = [1, 0]\n"
+        "[filter]\neps = 0.1\n[simulation]\nt_final = 3.0\n"
+    )
+    assert main(["design", str(cfg)]) == 0
+    assert calls == {"fit": 1, "read": 1}
+
+
+def test_tune_file_primary_may_be_identified(data_csv, tmp_path, capsys):
+    # the same primary-model forms wherever a primary model is read
+    cfg = tmp_path / "t.toml"
+    cfg.write_text(
+        "[primary.identify]\ndata = 'data.csv'\norder = [1, 0]\n"
+        "[[plants]]\nnum = [2.0]\nden = [1.0, 0.5]\ndelay = 0.05\n[tune]\npoints = 6\n"
+    )
+    assert main(["tune", str(cfg), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["stable_all"] and data["eps"] > 0

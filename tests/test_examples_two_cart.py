@@ -1,13 +1,14 @@
 """Example B end to end: verdicts cross-checked by Pade eigenvalues and by simulation."""
 
 import json
+import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from aodi.analysis import closed_loop_stability
-from aodi.config import load_tune_config
+from aodi.config import TuneConfig, load_tune_config
 from aodi.controller import AODIDesign, lowpass
 from aodi.delay import DelayedSystem
 from aodi.examples import two_cart
@@ -18,6 +19,10 @@ from aodi.signals import filtered_step, time_grid
 from aodi.simulation import simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def load_tune_schema(path):
+    return TuneConfig.model_validate(tomllib.loads(path.read_text()))
 
 
 @pytest.fixture(scope="module")
@@ -112,12 +117,12 @@ def test_paper_claim_on_perturbed_carts_is_contradicted_with_evidence(metrics):
 
 def test_shipped_tune_file_matches_the_physics():
     cfg = load_tune_config(EXAMPLES / "two_cart_tune.toml")
-    for spec, params in zip(cfg.plants, (NOMINAL, PERTURBED), strict=True):
+    specs = load_tune_schema(EXAMPLES / "two_cart_tune.toml").plants
+    for spec, params, G in zip(specs, (NOMINAL, PERTURBED), cfg.plants, strict=True):
         A, b, _, c = matrices(params)
         np.testing.assert_allclose(spec.state_feedback.A, A, rtol=1e-15)
         np.testing.assert_allclose(spec.state_feedback.b, b[:, 0], rtol=1e-15)
         np.testing.assert_allclose(spec.state_feedback.c, c[0], rtol=1e-15)
-        G = spec.build_plant()
         assert isinstance(G, DelayedSystem)
         w = np.array([0.1, 1.0, 10.0])
         np.testing.assert_allclose(G.freqresp(w), plant(params).freqresp(w), rtol=1e-12)

@@ -68,7 +68,7 @@ def test_report_files_and_self_contained_html(tmp_path, capsys):
 def test_report_numbers_come_from_the_summary(tmp_path, capsys):
     # each number in the report is the summary's, formatted: computed once, shown as is
     cfg = load_config(EXAMPLES / "rohrs.toml")
-    s = summarize(cfg.design(), cfg.plant_model(), t_final=cfg.simulation.t_final)
+    s = summarize(cfg.design, cfg.G, t_final=cfg.simulation.t_final)
     out = _report(tmp_path, EXAMPLES / "rohrs.toml")
     md = (out / "report.md").read_text()
     html = (out / "report.html").read_text()

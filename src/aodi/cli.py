@@ -21,7 +21,7 @@ from typing import Any, NoReturn
 from tqdm import tqdm
 
 from . import __version__
-from .config import TUNE_FORMAT, AnalysisConfig, TuneConfig, load_config, load_tune_config
+from .config import TUNE_FORMAT, Analysis, Tuning, load_config, load_tune_config
 from .config import __doc__ as CONFIG_DOC
 from .errors import AodiError
 from .examples import example_names, reproduce
@@ -218,11 +218,11 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         return _run_tune(args, cfg)
 
 
-def _run_tune(args: argparse.Namespace, cfg: TuneConfig) -> int:
-    opt = cfg.tune
+def _run_tune(args: argparse.Namespace, cfg: Tuning) -> int:
+    opt = cfg.options
     res = tune(
-        cfg.primary.build(),
-        cfg.plant_models(),
+        cfg.Gp,
+        list(cfg.plants),
         orders=opt.orders,
         margin=opt.margin,
         required=opt.required,
@@ -230,7 +230,7 @@ def _run_tune(args: argparse.Namespace, cfg: TuneConfig) -> int:
         points=opt.points,
         progress=sys.stderr.isatty(),
     )
-    names = [p.name or f"plant {i + 1}" for i, p in enumerate(cfg.plants)]
+    names = cfg.names
     unit = " s" if res.margin_kind == "delay" else ""
     data = {
         "config": str(args.config),
@@ -324,14 +324,14 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         return _run_analyze(args, cfg)
 
 
-def _run_analyze(args: argparse.Namespace, cfg: AnalysisConfig) -> int:
+def _run_analyze(args: argparse.Namespace, cfg: Analysis) -> int:
     sim = cfg.simulation
-    design = cfg.design()
+    design = cfg.design
     if args.command == "design" and not args.json:
         print(f"Gp(s) = {design.Gp.num.tolist()} / {design.Gp.den.tolist()}")
     s = summarize(
         design,
-        cfg.plant_model(),
+        cfg.G,
         t_final=sim.t_final,
         dt=sim.dt,
         reference_start=sim.reference_start,

@@ -49,11 +49,12 @@ import math
 import tomllib
 import warnings
 from contextlib import AbstractContextManager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .controller import AODIDesign
 from .delay import DelayedSystem
@@ -69,7 +70,7 @@ from .statespace import StateSpace
 #: The file format of ``aodi tune``.
 TUNE_FORMAT = """File format (TOML; unknown keys are errors):
 
-    [primary]                 # Gp, as in 'aodi analyze'
+    [primary]                 # Gp, as in 'aodi analyze' (approximate: to the first plant)
     num = [0.1089]
     den = [1.0, 0.869, 0.3558, 0.04784]
 
@@ -99,7 +100,7 @@ TUNE_FORMAT = """File format (TOML; unknown keys are errors):
     [limits]                  # optional, as in 'aodi analyze'
 """
 
-__all__ = ["AnalysisConfig", "load_config"]
+__all__ = ["Analysis", "AnalysisConfig", "TuneConfig", "Tuning", "load_config", "load_tune_config"]
 
 Root = float | Annotated[list[float], Field(min_length=2, max_length=2)]
 
@@ -264,27 +265,12 @@ class PrimarySpec(ModelSpec):
             raise ValueError("give Gp one way only: identify or approximate, not both")
         super()._check_forms(other=derived == 1)
 
-
-class AnalysisConfig(_Strict):
-    """The whole file."""
-
-    plant: PlantSpec
-    primary: PrimarySpec
-    filter: FilterSpec
-    simulation: SimulationSpec = SimulationSpec()
-    limits: LimitsSpec = LimitsSpec()
-    _base: str = PrivateAttr(default=".")
-
-    def plant_model(self) -> Plant:
-        return self.plant.build_plant()
-
-    def primary_model(self) -> TransferFunction:
-        """Gp as given, identified from data, or approximated from the plant."""
-        spec = self.primary
-        if spec.identify is not None:
-            t, u, y = read_csv(Path(self._base) / spec.identify.data)
-            n, m = spec.identify.order
-            est = SRIVC(n, m, delay=spec.identify.delay, hold=spec.identify.hold)
+    def resolve(self, plant: Plant, base: Path) -> TransferFunction:
+        """Gp as given, identified from data (paths from *base*), or fitted to *plant*."""
+        if self.identify is not None:
+            spec = self.identify
+            t, u, y = read_csv(base / spec.data)
+            est = SRIVC(*spec.order, delay=spec.delay, hold=spec.hold)
             with warnings.catch_warnings():
                 warnings.simplefilter("error", ConvergenceWarning)
                 try:
@@ -292,13 +278,39 @@ class AnalysisConfig(_Strict):
                 except ConvergenceWarning as exc:
                     raise ConfigError(f"primary.identify: {exc}") from None
             return est.model_.rational()
-        if spec.approximate is not None:
-            n, m = spec.approximate.order
-            return approximate(self.plant_model(), n, m, spec.approximate.band).model
-        return spec.build()
+        if self.approximate is not None:
+            n, m = self.approximate.order
+            return approximate(plant, n, m, self.approximate.band).model
+        return self.build()
 
-    def design(self) -> AODIDesign:
-        return AODIDesign.from_eps(self.primary_model(), self.filter.eps, self.filter.N)
+
+@dataclass(frozen=True)
+class Analysis:
+    """An analysis file resolved: the plant, the design and the options, each built once."""
+
+    source: str
+    G: Plant
+    design: AODIDesign
+    simulation: SimulationSpec
+    limits: LimitsSpec
+
+
+class AnalysisConfig(_Strict):
+    """The whole file (a schema: validating it does no numerical work; :meth:`resolve` does)."""
+
+    plant: PlantSpec
+    primary: PrimarySpec
+    filter: FilterSpec
+    simulation: SimulationSpec = SimulationSpec()
+    limits: LimitsSpec = LimitsSpec()
+
+    def resolve(self, source: str = "config", base: Path = Path(".")) -> Analysis:
+        """Build ``G``, ``Gp`` (given, identified or approximated) and the design, once."""
+        with self.limits.applied():
+            G = self.plant.build_plant()
+            Gp = self.primary.resolve(G, base)
+            design = AODIDesign.from_eps(Gp, self.filter.eps, self.filter.N)
+        return Analysis(source, G, design, self.simulation, self.limits)
 
 
 class TuneSpec(_Strict):
@@ -312,16 +324,39 @@ class TuneSpec(_Strict):
     points: int = Field(default=40, ge=2, le=1000)
 
 
-class TuneConfig(_Strict):
-    """The file read by ``aodi tune``: a primary model, a set of plants, options."""
+@dataclass(frozen=True)
+class Tuning:
+    """A tune file resolved: ``Gp``, the plants with their names, the options."""
 
-    primary: ModelSpec
+    source: str
+    Gp: TransferFunction
+    plants: tuple[Plant, ...]
+    names: tuple[str, ...]
+    options: TuneSpec
+    limits: LimitsSpec
+
+
+class TuneConfig(_Strict):
+    """The file read by ``aodi tune``: a primary model, a set of plants, options.
+
+    The primary model takes the same forms as in an analysis file; ``approximate``
+    fits it to the first plant.
+    """
+
+    primary: PrimarySpec
     plants: list[PlantSpec] = Field(min_length=1)
     tune: TuneSpec = TuneSpec()
     limits: LimitsSpec = LimitsSpec()
 
-    def plant_models(self) -> list[Plant]:
-        return [p.build_plant() for p in self.plants]
+    def resolve(self, source: str = "config", base: Path = Path(".")) -> Tuning:
+        """Build the plants and ``Gp`` once."""
+        if self.tune.eps_min >= self.tune.eps_max:
+            raise ConfigError("tune.eps_min must be below tune.eps_max")
+        with self.limits.applied():
+            plants = tuple(p.build_plant() for p in self.plants)
+            Gp = self.primary.resolve(plants[0], base)
+        names = tuple(p.name or f"plant {i + 1}" for i, p in enumerate(self.plants))
+        return Tuning(source, Gp, plants, names, self.tune, self.limits)
 
 
 def _flatten(exc: ValidationError) -> str:
@@ -334,51 +369,42 @@ def _flatten(exc: ValidationError) -> str:
     return f"{where}: {msg}{more}"
 
 
-def parse_config(data: dict[str, Any], source: str = "config", base: str = ".") -> AnalysisConfig:
-    """Validate a parsed TOML document; raise ConfigError with one line on failure.
-
-    *base* is the folder against which relative data paths are read.
-    """
+def _resolved(schema: type[AnalysisConfig] | type[TuneConfig], data: dict[str, Any],
+              source: str, base: Path) -> Analysis | Tuning:  # fmt: skip
+    """Validate *data* against *schema* and resolve it; one-line ConfigError on failure."""
     try:
-        cfg = AnalysisConfig.model_validate(data)
-        cfg._base = base
-        with cfg.limits.applied():
-            cfg.plant_model()
-            cfg.design()
+        return schema.model_validate(data).resolve(source, base)
     except ValidationError as exc:
         raise ConfigError(f"{source}: {_flatten(exc)}") from None
     except AodiError as exc:
         raise ConfigError(f"{source}: {exc}") from exc
-    return cfg
 
 
-def parse_tune_config(data: dict[str, Any], source: str = "config") -> TuneConfig:
-    """Validate a parsed ``aodi tune`` document; raise ConfigError with one line on failure."""
-    try:
-        cfg = TuneConfig.model_validate(data)
-        with cfg.limits.applied():
-            cfg.primary.build()
-            cfg.plant_models()
-        if cfg.tune.eps_min >= cfg.tune.eps_max:
-            raise ConfigError("tune.eps_min must be below tune.eps_max")
-    except ValidationError as exc:
-        raise ConfigError(f"{source}: {_flatten(exc)}") from None
-    except AodiError as exc:
-        raise ConfigError(f"{source}: {exc}") from exc
-    return cfg
+def parse_config(data: dict[str, Any], source: str = "config", base: str = ".") -> Analysis:
+    """Validate and resolve a parsed analysis document (relative data paths from *base*)."""
+    out = _resolved(AnalysisConfig, data, source, Path(base))
+    assert isinstance(out, Analysis)
+    return out
 
 
-def load_config(path: str | Path) -> AnalysisConfig:
-    """Read and validate an analysis file (see the module docstring for the format).
+def parse_tune_config(data: dict[str, Any], source: str = "config", base: str = ".") -> Tuning:
+    """Validate and resolve a parsed ``aodi tune`` document."""
+    out = _resolved(TuneConfig, data, source, Path(base))
+    assert isinstance(out, Tuning)
+    return out
+
+
+def load_config(path: str | Path) -> Analysis:
+    """Read, validate and resolve an analysis file (see the module docstring for the format).
 
     Relative data paths (``primary.identify.data``) are taken from the file's folder.
     """
     return parse_config(_read_toml(path), str(path), str(Path(path).resolve().parent))
 
 
-def load_tune_config(path: str | Path) -> TuneConfig:
-    """Read and validate an ``aodi tune`` file (see :data:`TUNE_FORMAT`)."""
-    return parse_tune_config(_read_toml(path), str(path))
+def load_tune_config(path: str | Path) -> Tuning:
+    """Read, validate and resolve an ``aodi tune`` file (see :data:`TUNE_FORMAT`)."""
+    return parse_tune_config(_read_toml(path), str(path), str(Path(path).resolve().parent))
 
 
 def _read_toml(path: str | Path) -> dict[str, Any]:
