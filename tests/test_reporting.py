@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from aodi.reporting import Claim, markdown_table, poles_json, to_jsonable
+from aodi.report.serialize import poles_json, to_jsonable
+from aodi.reporting import Claim, markdown_table
 
 
 def test_json_is_strict():

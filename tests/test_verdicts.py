@@ -21,7 +21,7 @@ from aodi.errors import ModelError, ResourceLimitError
 from aodi.limits import current_limits, override
 from aodi.loop import ClosedLoop
 from aodi.models import TransferFunction
-from aodi.reporting import small_gain_json
+from aodi.report.serialize import small_gain_json
 from aodi.signals import time_grid
 from aodi.simulation import simulate
 from aodi.statespace import StateSpace

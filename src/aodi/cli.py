@@ -10,7 +10,6 @@ stderr and exit code 2, never a traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import warnings
@@ -28,8 +27,8 @@ from .examples import example_names, reproduce
 from .identification import SRIVC, ConvergenceWarning
 from .identification.data import read_csv
 from .report import write_loop_report
-from .reporting import to_jsonable, write_json
-from .summary import LoopSummary, summarize, summary_json
+from .report.serialize import dumps, identification_json, summary_json, tune_json, write_json
+from .summary import LoopSummary, summarize
 from .tuning import tune
 
 __all__ = ["EXIT_INTERNAL", "main"]
@@ -176,27 +175,9 @@ def _cmd_identify(args: argparse.Namespace) -> int:
         warnings.simplefilter("ignore", ConvergenceWarning)  # reported below instead
         est.fit(t, u, y)
     model = est.model_
-    data = {
-        "num": model.num,
-        "den": model.den,
-        "delay": model.delay,
-        "fit_percent": est.fit_percent_,
-        "theta": est.theta_,
-        "std": est.std_,
-        "covariance": est.covariance_,
-        "residual_variance": est.residual_variance_,
-        "residual_autocorrelation_in_band": est.residual_check_.autocorrelation_in_band,
-        "residual_cross_correlation_in_band": est.residual_check_.cross_correlation_in_band,
-        "residual_white": est.residual_check_.white,
-        "residual_independent_of_input": est.residual_check_.independent,
-        "converged": est.converged_,
-        "iterations": est.n_iter_,
-        "message": est.message_,
-        "samples": int(t.size),
-        "hold": args.hold,
-    }
+    data = identification_json(est, int(t.size))
     if args.json:
-        print(json.dumps(to_jsonable(data), indent=2, allow_nan=False))
+        print(dumps(data))
     else:
         print(
             f"G(s) = {model.num.tolist()} / {model.den.tolist()}"
@@ -232,23 +213,11 @@ def _run_tune(args: argparse.Namespace, cfg: Tuning) -> int:
     )
     names = cfg.names
     unit = " s" if res.margin_kind == "delay" else ""
-    data = {
-        "config": str(args.config),
-        "eps": res.eps,
-        "N": res.N,
-        "bandwidth": res.bandwidth,
-        "stable_all": res.stable_all,
-        "margin": res.margin_kind,
-        "required_margin": res.required_margin,
-        "plants": [
-            {"name": n, "stable": c.stable, "margin": c.margin}
-            for n, c in zip(names, res.checks, strict=True)
-        ],
-    }
+    data = tune_json(res, names, str(args.config))
     output = args.output or args.config.with_suffix(".tune.json")
     write_json(output, data)
     if args.json:
-        print(json.dumps(to_jsonable(data), indent=2, allow_nan=False))
+        print(dumps(data))
     else:
         print(
             f"eps = {res.eps:.6g}, N = {res.N} (bandwidth {res.bandwidth:.4g} rad/s); every "
@@ -348,7 +317,7 @@ def _run_analyze(args: argparse.Namespace, cfg: Analysis) -> int:
     )
     write_json(output, data)
     if args.json:
-        print(json.dumps(to_jsonable(data), indent=2, allow_nan=False))
+        print(dumps(data))
     else:
         print("\n".join(_verdict_lines(s)))
         print(f"wrote {args.out}/ (report.html, report.md, figures)" if args.out else "", end="")

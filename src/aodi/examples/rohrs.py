@@ -26,9 +26,10 @@ from ..errors import NumericalError
 from ..identification import SRIVC, Candidate, select_order
 from ..models import TransferFunction
 from ..plotting import plot_magnitudes, plot_tracking
-from ..reporting import Claim, Verdict, markdown_table, small_gain_json, tf_text, write_json
+from ..report.serialize import small_gain_json, summary_json, write_json
+from ..reporting import Claim, Verdict, markdown_table, tf_text
 from ..signals import DEFAULT_DT
-from ..summary import STEADY_WINDOW, LoopSummary, summarize, summary_json
+from ..summary import STEADY_WINDOW, LoopSummary, summarize
 
 __all__ = ["RohrsResults", "compute", "plant", "primary_model", "reproduce"]
 

@@ -30,15 +30,8 @@ from ..loop import ClosedLoop, Plant, plant_response
 from ..models import TransferFunction
 from ..noise import first_order_noise, stationary_variance
 from ..plotting import plot_magnitudes, plot_tracking
-from ..reporting import (
-    Claim,
-    Verdict,
-    finite_or_none,
-    markdown_table,
-    small_gain_json,
-    tf_text,
-    write_json,
-)
+from ..report.serialize import finite_or_none, small_gain_json, write_json
+from ..reporting import Claim, Verdict, markdown_table, tf_text
 from ..signals import DEFAULT_DT, time_grid
 from ..simulation import simulate
 from ..summary import STEADY_WINDOW, LoopSummary, summarize

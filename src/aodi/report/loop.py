@@ -8,7 +8,6 @@ them exist, so a failure never leaves a half-written report.
 
 from __future__ import annotations
 
-import json
 import shutil
 import tempfile
 from collections.abc import Callable
@@ -20,9 +19,10 @@ from matplotlib.figure import Figure
 
 from .. import plotting
 from ..models import TransferFunction
-from ..reporting import tf_text, to_jsonable
+from ..reporting import tf_text
 from ..summary import LoopSummary
 from .document import Document
+from .serialize import write_json
 
 __all__ = ["FIGURES", "loop_document", "write_loop_report"]
 
@@ -134,8 +134,7 @@ def write_loop_report(s: LoopSummary, out: Path, data: dict[str, Any], *, title:
         doc = loop_document(s, title)
         (tmp / "report.md").write_text(doc.markdown())
         (tmp / "report.html").write_text(doc.html(tmp))
-        text = json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n"
-        (tmp / "analysis.json").write_text(text)
+        write_json(tmp / "analysis.json", data)
         out.mkdir(exist_ok=True)
         written = []
         for f in sorted(tmp.iterdir()):

@@ -1,0 +1,217 @@
+"""Every JSON document aodi writes, in one place: one function per result type.
+
+JSON output is strict: ``inf`` becomes ``null`` (JSON has no infinity) and a
+NaN anywhere raises :class:`ValueError` rather than being written. The CLI and
+the reproductions write what these functions return, and nothing else.
+
+>>> import math
+>>> dumps({"x": math.inf, "y": [1, 2.5]})
+'{\\n  "x": null,\\n  "y": [\\n    1,\\n    2.5\\n  ]\\n}'
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..analysis import Margins, SmallGainResult, StabilityVerdict
+from ..identification import SRIVC
+from ..reporting import Claim
+from ..simulation import SimulationResult
+from ..summary import STEADY_WINDOW, LoopSummary
+from ..tuning import TuneResult
+
+__all__ = [
+    "dumps",
+    "finite_or_none",
+    "identification_json",
+    "poles_json",
+    "small_gain_json",
+    "stability_json",
+    "summary_json",
+    "to_jsonable",
+    "tune_json",
+    "write_json",
+]
+
+
+def finite_or_none(x: float) -> float | None:
+    """``x`` as a float, or None where it is infinite (JSON has no infinity)."""
+    return float(x) if math.isfinite(x) else None
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Convert numpy scalars/arrays, dataclasses and tuples to JSON types; inf -> None."""
+    if isinstance(obj, Claim):
+        return asdict(obj)
+    if isinstance(obj, Mapping):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, list | tuple):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, bool | np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        v = float(obj)
+        if math.isnan(v):
+            raise ValueError("refusing to write NaN to JSON; a computation went wrong upstream")
+        return finite_or_none(v)
+    return obj
+
+
+def write_json(path: Path, data: Mapping[str, Any]) -> None:
+    """Write *data* as indented, strict JSON."""
+    path.write_text(dumps(data) + "\n")
+
+
+def poles_json(poles: Iterable[complex]) -> list[list[float]]:
+    """Poles as ``[[re, im], ...]`` sorted by real part, then imaginary part."""
+    ps = sorted((complex(p) for p in poles), key=lambda p: (p.real, p.imag))
+    return [[p.real, p.imag] for p in ps]
+
+
+def small_gain_json(res: SmallGainResult) -> dict[str, Any]:
+    """The ``small_gain`` section of a metrics file."""
+    return {
+        "peak": res.peak if res.bounded else None,  # JSON has no infinity
+        "unbounded": not res.bounded,
+        "omega": res.omega,
+        "holds": res.holds,
+        "applicable": res.applicable,
+        "rtol": res.rtol,
+        "reason": res.reason,
+    }
+
+
+def stability_json(verdict: StabilityVerdict, margins: Margins) -> dict[str, Any]:
+    """The ``closed_loop`` section: verdict, poles where rational, and margins."""
+    return {
+        "stable": verdict.stable,
+        "method": verdict.method,
+        "unstable_poles": verdict.unstable_poles,
+        "poles": poles_json(verdict.poles) if verdict.poles is not None else None,
+        "max_real_part": verdict.max_real_part,
+        "max_real_part_error": verdict.max_real_part_error,
+        "rightmost": None if verdict.rightmost is None else poles_json([verdict.rightmost])[0],
+        "marginal": verdict.marginal,
+        "count_exact": verdict.count_exact,
+        "min_abs": verdict.min_abs,
+        "fixed_modes": poles_json(verdict.fixed_modes),
+        "reason": verdict.reason,
+        "margins": {
+            "gain_margin": margins.gain_margin,
+            "gain_margin_db": margins.gain_margin_db,
+            "phase_crossover": margins.phase_crossover,  # None: no crossover
+            "phase_margin_deg": margins.phase_margin,
+            "gain_crossover": margins.gain_crossover,
+            # an unstable loop tolerates no extra delay; the crossing formula means nothing
+            "delay_margin": margins.delay_margin if verdict.stable else 0.0,
+            "modulus_margin": margins.modulus_margin,
+            "modulus_frequency": margins.modulus_frequency,
+        },
+    }
+
+
+def dumps(data: Mapping[str, Any]) -> str:
+    """*data* as indented, strict JSON text."""
+    return json.dumps(to_jsonable(data), indent=2, allow_nan=False)
+
+
+def response_json(sim: SimulationResult, kind: str) -> dict[str, Any]:
+    if sim.diverged:
+        base: dict[str, Any] = {"diverged": True, "diverged_at": float(sim.t[-1])}
+        if kind == "step":
+            return {"max_abs_error": None, "final_abs_error": None, **base}
+        return {"max_abs_error": None, "steady_state_amplitude": None, **base}
+    if kind == "step":
+        return {
+            "max_abs_error": sim.max_abs_error(),
+            "final_abs_error": sim.final_abs_error(),
+            "diverged": False,
+        }
+    return {
+        "max_abs_error": sim.max_abs_error(),
+        "steady_state_amplitude": sim.amplitude(last=STEADY_WINDOW),
+        "steady_state_window": STEADY_WINDOW,
+        "diverged": False,
+    }
+
+
+def summary_json(s: LoopSummary) -> dict[str, Any]:
+    """The JSON sections ``small_gain``, ``closed_loop``, ``error_bound``, ``responses``."""
+    if s.bound is None:
+        bound: dict[str, Any] = {
+            "P_L1": None,
+            "note": "the closed loop is unstable: ||P||_L1 is infinite and Theorem 3 gives "
+            "no bound",
+        }
+    else:
+        bound = {
+            "P_L1": s.bound.P_L1,
+            "accuracy": s.bound.tail_bound,
+            "P_dc": s.bound.P_dc,
+            "constant_error_vanishes": s.bound.constant_error_vanishes,
+            "simulated_errors_within_bound": s.bound_holds(),
+        }
+    return {
+        "small_gain": small_gain_json(s.small_gain),
+        "closed_loop": stability_json(s.stability, s.margins),
+        "error_bound": bound,
+        "responses": {
+            "t_final": s.t_final,
+            "dt": s.step.dt,
+            "reference": "r = yd/(s+1), yd = 1(t - t0) or sin(t) for t >= t0",
+            "step": response_json(s.step, "step"),
+            "sine": response_json(s.sine, "sine"),
+        },
+    }
+
+
+def identification_json(est: SRIVC, samples: int) -> dict[str, Any]:
+    """The document of ``aodi identify``: the model, its uncertainty and residual checks."""
+    model = est.model_
+    return {
+        "num": model.num,
+        "den": model.den,
+        "delay": model.delay,
+        "fit_percent": est.fit_percent_,
+        "theta": est.theta_,
+        "std": est.std_,
+        "covariance": est.covariance_,
+        "residual_variance": est.residual_variance_,
+        "residual_autocorrelation_in_band": est.residual_check_.autocorrelation_in_band,
+        "residual_cross_correlation_in_band": est.residual_check_.cross_correlation_in_band,
+        "residual_white": est.residual_check_.white,
+        "residual_independent_of_input": est.residual_check_.independent,
+        "converged": est.converged_,
+        "iterations": est.n_iter_,
+        "message": est.message_,
+        "samples": samples,
+        "hold": est.hold,
+    }
+
+
+def tune_json(res: TuneResult, names: Sequence[str], source: str) -> dict[str, Any]:
+    """The document of ``aodi tune``: the filter chosen and each plant's verdict and margin."""
+    return {
+        "config": source,
+        "eps": res.eps,
+        "N": res.N,
+        "bandwidth": res.bandwidth,
+        "stable_all": res.stable_all,
+        "margin": res.margin_kind,
+        "required_margin": res.required_margin,
+        "plants": [
+            {"name": n, "stable": c.stable, "margin": c.margin}
+            for n, c in zip(names, res.checks, strict=True)
+        ],
+    }
