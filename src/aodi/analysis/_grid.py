@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ..delay import DelayedSystem
 from ..limits import check_limit
+from ..loop import ClosedLoop
 from ..models import TransferFunction
 from ..statespace import StateSpace
 
@@ -126,3 +127,19 @@ def rolloff_frequency(
     if above.size == 0:
         return lo
     return float(min(w[-1], factor * w[above[-1]]))
+
+
+def loop_grid(
+    loop: ClosedLoop, *, level: float, factor: float = 10.0, points_per_decade: int = 200
+) -> tuple[NDArray[np.float64], float]:
+    """The grid of *loop* (its models and its delay) up to where ``|L| = |C G|`` rolls off.
+
+    Returns the grid and the frequency ``top`` where the delay grid ends:
+    *factor* times the highest frequency with ``|L| >= level``.
+    """
+    models: list[Model] = [loop.design.Gp, loop.design.Q, loop.G]
+    top = rolloff_frequency(lambda x: np.abs(loop.loop_gain(x)), models, level=level, factor=factor)
+    grid = frequency_grid(
+        models, delay=loop.delay, points_per_decade=points_per_decade, delay_until=top
+    )
+    return grid, top

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..loop import ClosedLoop, plant_response
-from ._grid import frequency_grid, rolloff_frequency
+from ._grid import loop_grid
 
 __all__ = ["LoopCurves", "loop_curves", "theorem2_curve"]
 
@@ -78,13 +78,7 @@ def loop_curves(loop: ClosedLoop, *, points_per_decade: int = 100) -> LoopCurves
     >>> bool(abs(abs(c.L[i]) - 10.0 / c.omega[i]) < 1e-9), bool(np.max(c.theorem2) < 1e-15)
     (True, True)
     """
-    models = [loop.design.Gp, loop.design.Q, loop.G]
-    top = rolloff_frequency(
-        lambda x: np.abs(loop.loop_gain(x)), models, level=CURVE_LEVEL, factor=10.0
-    )
-    w = frequency_grid(
-        models, delay=loop.delay, points_per_decade=points_per_decade, delay_until=top
-    )
+    w, top = loop_grid(loop, level=CURVE_LEVEL, points_per_decade=points_per_decade)
     w = w[w <= max(top, w[0] * 10)]
     if w.size > MAX_CURVE_POINTS:
         w = w[np.linspace(0, w.size - 1, MAX_CURVE_POINTS).astype(int)]

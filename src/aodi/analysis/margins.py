@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from ..loop import ClosedLoop
-from ._grid import frequency_grid, rolloff_frequency
+from ._grid import loop_grid
 from .smallgain import peak_magnitude
 
 #: Phase crossovers where |L| is below this (gain margin above 60 dB) are not listed.
@@ -109,12 +109,8 @@ def stability_margins(loop: ClosedLoop) -> Margins:
     >>> round(m.gain_crossover, 9), round(m.phase_margin, 6)  # L = 1/(0.1 s): w_c = 10, PM = 90
     (10.0, 90.0)
     """
-    models = [loop.design.Gp, loop.design.Q, loop.G]
     # crossings with |L| < MIN_LOOP_GAIN are not reported, so the delay grid stops there
-    top = rolloff_frequency(
-        lambda x: np.abs(loop.loop_gain(x)), models, level=MIN_LOOP_GAIN, factor=1.5
-    )
-    w = frequency_grid(models, delay=loop.delay, delay_until=top)
+    w, _ = loop_grid(loop, level=MIN_LOOP_GAIN, factor=1.5)
     L = loop.loop_gain(w)
     finite = np.isfinite(L) & (L != 0)
     w, L = w[finite], L[finite]
