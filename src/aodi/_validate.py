@@ -13,10 +13,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import NDArray
 
-from .errors import ModelError
+from .errors import DelayError, ModelError, SignalError
 
-__all__ = ["as_float", "as_int"]
+__all__ = ["as_float", "as_int", "uniform_step", "whole_steps"]
 
 
 def as_int(value: object, what: str, *, minimum: int | None = None) -> int:
@@ -41,3 +42,54 @@ def as_float(value: object, what: str, *, positive: bool = False) -> float:
     if positive and not out > 0.0:
         raise ModelError(f"{what} must be > 0, got {value!r}")
     return out
+
+
+#: A time grid is uniform if every step is within this fraction of the mean step (plus
+#: the rounding of the times themselves).
+GRID_RTOL = 1e-6
+#: A delay is a whole number of steps if ``delay / dt`` is within this of an integer
+#: (relative to the ratio, at least 1).
+STEPS_RTOL = 1e-9
+
+
+def uniform_step(t: object, why: str = "") -> tuple[NDArray[np.float64], float]:
+    """*t* as a float array and its step; SignalError unless it is 1-D, finite, increasing, uniform.
+
+    >>> uniform_step([0.0, 0.5, 1.0])[1]
+    0.5
+    """
+    tt = np.asarray(t, dtype=np.float64)
+    if tt.ndim != 1 or tt.size < 2:
+        raise SignalError("the time grid must be a 1-D array of at least two points")
+    if not np.all(np.isfinite(tt)):
+        raise SignalError("the time grid has NaN or infinite entries")
+    steps = np.diff(tt)
+    if np.any(steps <= 0):
+        raise SignalError("the time grid (time) must be strictly increasing")
+    dt = float(steps.mean())
+    slack = GRID_RTOL * dt + 8 * np.finfo(float).eps * float(np.max(np.abs(tt)))
+    if np.max(np.abs(steps - dt)) > slack:
+        raise SignalError(
+            "the time grid must be uniform" + (f" ({why})" if why else "")
+            + "; use aodi.signals.time_grid(t_final, dt), or resample the data"
+        )  # fmt: skip
+    return tt, dt
+
+
+def whole_steps(delay: float, dt: float, *, at_least_one: bool = True) -> int:
+    """``delay / dt`` as an integer; DelayError (naming a step that fits) unless it is one.
+
+    >>> whole_steps(0.05, 0.001)
+    50
+    """
+    if delay == 0.0:
+        return 0
+    ratio = delay / dt
+    m = round(ratio)
+    if (at_least_one and m < 1) or abs(ratio - m) > STEPS_RTOL * max(1.0, ratio):
+        fit = delay / max(1, math.ceil(ratio))
+        raise DelayError(
+            f"the delay {delay} s is not a whole number of steps of {dt} s (ratio {ratio:.6g}); "
+            f"use a step that divides it, e.g. dt = {fit:.6g} s"
+        )
+    return int(m)

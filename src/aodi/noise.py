@@ -24,6 +24,7 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
+from ._validate import uniform_step
 from .errors import SignalError
 from .signals import time_grid
 
@@ -48,12 +49,7 @@ def first_order_noise(
 
     *t* must be a uniform grid. The same *seed* gives the same samples.
     """
-    tt = np.asarray(t, dtype=np.float64)
-    if tt.ndim != 1 or tt.size < 2 or not np.all(np.isfinite(tt)):
-        raise SignalError("t must be a 1-D grid of at least two finite points")
-    h = float(np.mean(np.diff(tt)))
-    if h <= 0 or np.max(np.abs(np.diff(tt) - h)) > 1e-9 * max(h, 1.0) * 1e3:
-        raise SignalError("t must be uniform and increasing")
+    tt, h = uniform_step(t, "the noise is discretised exactly for one step")
     for name, v in (("gain", gain), ("pole", pole), ("intensity", intensity)):
         if not math.isfinite(v):
             raise SignalError(f"{name} must be finite, got {v}")

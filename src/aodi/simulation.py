@@ -40,8 +40,9 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from ._validate import uniform_step, whole_steps
 from .delay import DelayedSystem
-from .errors import DelayError, SignalError
+from .errors import SignalError
 from .limits import check_limit
 from .loop import ClosedLoop
 from .statespace import StateSpace
@@ -53,9 +54,6 @@ __all__ = ["SimulationResult", "foh_discretise", "simulate", "simulate_system"]
 
 FloatArray = NDArray[np.float64]
 SignalLike = ArrayLike | Callable[[FloatArray], ArrayLike] | float | None
-
-#: Relative tolerance for a grid to count as uniform and a delay as whole steps.
-GRID_RTOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -163,38 +161,6 @@ def _sample(sig: SignalLike, t: FloatArray, name: str) -> FloatArray:
     return values
 
 
-def _check_grid(t: ArrayLike) -> tuple[FloatArray, float]:
-    tt = np.asarray(t, dtype=np.float64)
-    if tt.ndim != 1 or tt.size < 2:
-        raise SignalError("the time grid must be a 1-D array of at least two points")
-    if not np.all(np.isfinite(tt)):
-        raise SignalError("the time grid has NaN or infinite entries")
-    steps = np.diff(tt)
-    dt = float(steps.mean())
-    if np.any(steps <= 0):
-        raise SignalError("the time grid must be strictly increasing")
-    if np.max(np.abs(steps - dt)) > GRID_RTOL * max(dt, 1.0) * 1e3:
-        raise SignalError(
-            "the time grid must be uniform (the exact discretisation uses one step); "
-            "use aodi.signals.time_grid(t_final, dt)"
-        )
-    return tt, dt
-
-
-def _delay_steps(tau: float, dt: float) -> int:
-    if tau == 0.0:
-        return 0
-    ratio = tau / dt
-    m = round(ratio)
-    if m < 1 or abs(ratio - m) > GRID_RTOL * max(1.0, ratio):
-        lo = tau / max(1, int(np.ceil(ratio)))
-        raise DelayError(
-            f"the delay {tau} s is not a whole number of steps of {dt} s (ratio {ratio:.6g}); "
-            f"use a step that divides it, e.g. dt = {lo:.6g} s"
-        )
-    return int(m)
-
-
 def _check_cost(sys: StateSpace | DelayedSystem, n_t: int) -> None:
     """Refuse, before allocating, a run longer or larger than :mod:`aodi.limits` allows."""
     rational = sys if isinstance(sys, StateSpace) else sys.H
@@ -219,7 +185,7 @@ def _run(sys: StateSpace | DelayedSystem, dt: float, w: FloatArray) -> FloatArra
             xs[k + 1] = x
         return np.asarray(xs @ sys.C.T + w @ sys.D.T, dtype=np.float64)
 
-    m_steps = _delay_steps(sys.tau, dt)
+    m_steps = whole_steps(sys.tau, dt)
     H, m, p, kd = sys.H, sys.n_inputs, sys.n_outputs, sys.n_delay
     phi, b0, b1 = foh_discretise(H, dt)
     v = w[:-1] @ b0[:, :m].T + w[1:] @ b1[:, :m].T
@@ -258,7 +224,7 @@ def simulate_system(
     ``n_t x p`` array; non-finite values appear only if the system blows up
     (use :func:`simulate` for loops, which stops and flags divergence).
     """
-    tt, dt = _check_grid(t)
+    tt, dt = uniform_step(t, "the exact discretisation uses one step")
     wa = np.asarray(w, dtype=np.float64)
     if wa.ndim == 1:
         wa = wa[:, None]
@@ -328,7 +294,7 @@ def simulate(
     >>> bool(np.max(np.abs(res.e - np.exp(-res.t / 0.1))) < 1e-12)
     True
     """
-    tt, dt = _check_grid(t)
+    tt, dt = uniform_step(t, "the exact discretisation uses one step")
     rs = _sample(r, tt, "r")
     ds = _sample(d, tt, "d")
     loads = [] if load is None else list(load) if isinstance(load, list) else [load]
@@ -338,7 +304,7 @@ def simulate(
         )
     ls = [_sample(sig, tt, f"load {i + 1}") for i, sig in enumerate(loads)]
     ls += [np.zeros_like(tt)] * (loop.n_loads - len(ls))
-    _delay_steps(loop.delay, dt)  # a clear error before any work
+    whole_steps(loop.delay, dt)  # a clear error before any work
     with np.errstate(over="ignore", invalid="ignore"):
         out = _run(loop.system, dt, np.column_stack([rs, ds, *ls]))
     limit = divergence_limit * max(

@@ -43,7 +43,8 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import ConvergenceWarning, IdentificationError, SignalError
+from .._validate import uniform_step, whole_steps
+from ..errors import ConvergenceWarning, DelayError, IdentificationError, SignalError
 from ..models import TransferFunction
 
 __all__ = ["SRIVC", "ConvergenceWarning", "IdentificationError", "fit_percent"]
@@ -73,12 +74,7 @@ def _check_data(
     for name, arr in (("t", tt), ("u", uu), ("y", yy)):
         if not np.all(np.isfinite(arr)):
             raise SignalError(f"{name} has NaN or infinite samples; remove or repair them")
-    steps = np.diff(tt)
-    if tt.size < 2 or np.any(steps <= 0):
-        raise SignalError("time must be strictly increasing")
-    dt = float(steps.mean())
-    if np.max(np.abs(steps - dt)) > 1e-6 * dt:
-        raise SignalError("time must be uniformly sampled (SRIVC discretises its filters once)")
+    tt, dt = uniform_step(tt, "SRIVC discretises its filters once")
     return tt, uu, yy, dt
 
 
@@ -445,12 +441,10 @@ def _is_int(value: object) -> bool:
 
 def _delay_shift(delay: float, dt: float) -> int:
     """The known delay in whole sampling periods (IdentificationError if it is not whole)."""
-    shift = round(delay / dt)
-    if abs(shift * dt - delay) > 1e-9 * max(1.0, delay):
-        raise IdentificationError(
-            f"delay {delay} s is not a whole number of sampling periods ({dt} s)"
-        )
-    return int(shift)
+    try:
+        return whole_steps(delay, dt, at_least_one=False)
+    except DelayError as exc:
+        raise IdentificationError(f"the known delay: {exc}") from None
 
 
 def _residual_check(resid: FloatArray, u: FloatArray, lags: int = 25) -> ResidualCheck:
