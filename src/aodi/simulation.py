@@ -239,6 +239,24 @@ def simulate_system(
         return _run(sys, dt, wa)
 
 
+def _inputs(
+    loop: ClosedLoop,
+    tt: FloatArray,
+    r: SignalLike,
+    d: SignalLike,
+    load: SignalLike | list[SignalLike],
+) -> FloatArray:
+    """The loop's input samples ``[r, d, loads...]`` (one column each), checked."""
+    loads = [] if load is None else list(load) if isinstance(load, list) else [load]
+    if loads and len(loads) != loop.n_loads:
+        raise SignalError(
+            f"the plant has {loop.n_loads} load input(s) but {len(loads)} load signal(s) were given"
+        )
+    ls = [_sample(sig, tt, f"load {i + 1}") for i, sig in enumerate(loads)]
+    ls += [np.zeros_like(tt)] * (loop.n_loads - len(ls))
+    return np.column_stack([_sample(r, tt, "r"), _sample(d, tt, "d"), *ls])
+
+
 def simulate(
     loop: ClosedLoop,
     t: ArrayLike,
@@ -295,27 +313,15 @@ def simulate(
     True
     """
     tt, dt = uniform_step(t, "the exact discretisation uses one step")
-    rs = _sample(r, tt, "r")
-    ds = _sample(d, tt, "d")
-    loads = [] if load is None else list(load) if isinstance(load, list) else [load]
-    if loads and len(loads) != loop.n_loads:
-        raise SignalError(
-            f"the plant has {loop.n_loads} load input(s) but {len(loads)} load signal(s) were given"
-        )
-    ls = [_sample(sig, tt, f"load {i + 1}") for i, sig in enumerate(loads)]
-    ls += [np.zeros_like(tt)] * (loop.n_loads - len(ls))
+    w = _inputs(loop, tt, r, d, load)
     whole_steps(loop.delay, dt)  # a clear error before any work
     with np.errstate(over="ignore", invalid="ignore"):
-        out = _run(loop.system, dt, np.column_stack([rs, ds, *ls]))
-    limit = divergence_limit * max(
-        1.0,
-        float(np.max(np.abs(rs))),
-        float(np.max(np.abs(ds))),
-        *(float(np.max(np.abs(x))) for x in ls),
-    )
+        out = _run(loop.system, dt, w)
+    limit = divergence_limit * max(1.0, float(np.max(np.abs(w))))
     bad = np.flatnonzero(~np.isfinite(out).all(axis=1) | (np.abs(out).max(axis=1) > limit))
     diverged = bad.size > 0
     keep = slice(0, int(bad[0]) if diverged else tt.size)
+    rs, ds = w[:, 0], w[:, 1]
     return SimulationResult(
         tt[keep],
         rs[keep],

@@ -22,11 +22,12 @@ resolution, not a proof that no smaller isolated feasible ``eps`` exists.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numpy.typing import NDArray
 from tqdm import tqdm
 
 from .analysis import closed_loop_stability, stability_margins
@@ -89,6 +90,48 @@ def check_plants(
     return tuple(out)
 
 
+def _check_tune_options(
+    Gp: TransferFunction,
+    plants: Sequence[Plant],
+    margin: str,
+    eps_range: tuple[float, float],
+    required: float,
+    orders: Sequence[int] | None,
+) -> tuple[float, float, list[int]]:
+    """The eps range and the orders, after a clear error for anything that cannot be tuned."""
+    if not plants:
+        raise ModelError("tune needs at least one plant")
+    if margin not in ("delay", "modulus"):
+        raise ModelError(f"margin must be 'delay' or 'modulus', got {margin!r}")
+    lo, hi = (float(x) for x in eps_range)
+    if not (0 < lo < hi) or not math.isfinite(hi):
+        raise ModelError(f"eps_range must satisfy 0 < lo < hi, got {eps_range}")
+    if not (required >= 0 and math.isfinite(required)):
+        raise ModelError(f"the required margin must be finite and >= 0, got {required}")
+    n_orders = list(orders) if orders is not None else [minimum_filter_order(Gp)]
+    low = [n for n in n_orders if n < Gp.relative_degree]
+    if low:
+        raise AssumptionError(
+            f"filter order {low[0]} is below the relative degree of Gp ({Gp.relative_degree})"
+        )
+    return lo, hi, n_orders
+
+
+def _bisect(ok: Callable[[float], bool], grid: NDArray[np.float64], i: int, rtol: float) -> float:
+    """The smallest feasible eps between ``grid[i - 1]`` (infeasible) and ``grid[i]`` (feasible)."""
+    good = float(grid[i])
+    if i == 0:
+        return good
+    bad = float(grid[i - 1])
+    while good / bad - 1 > rtol:
+        mid = math.sqrt(good * bad)
+        if ok(mid):
+            good = mid
+        else:
+            bad = mid
+    return good
+
+
 def tune(
     Gp: TransferFunction,
     plants: Sequence[Plant],
@@ -137,16 +180,7 @@ def tune(
     ModelError
         For an empty plant set or an unknown margin kind.
     """
-    if not plants:
-        raise ModelError("tune needs at least one plant")
-    if margin not in ("delay", "modulus"):
-        raise ModelError(f"margin must be 'delay' or 'modulus', got {margin!r}")
-    lo, hi = (float(x) for x in eps_range)
-    if not (0 < lo < hi) or not math.isfinite(hi):
-        raise ModelError(f"eps_range must satisfy 0 < lo < hi, got {eps_range}")
-    if not (required >= 0 and math.isfinite(required)):
-        raise ModelError(f"the required margin must be finite and >= 0, got {required}")
-    n_orders = list(orders) if orders is not None else [minimum_filter_order(Gp)]
+    lo, hi, n_orders = _check_tune_options(Gp, plants, margin, eps_range, required, orders)
 
     def feasible(eps: float, n: int) -> tuple[bool, tuple[PlantCheck, ...]]:
         checks = check_plants(AODIDesign(Gp, lowpass(eps, n)), plants, margin)
@@ -155,24 +189,15 @@ def tune(
     best: TuneResult | None = None
     grid = np.geomspace(lo, hi, points)
     for n in n_orders:
-        if n < Gp.relative_degree:
-            raise AssumptionError(
-                f"filter order {n} is below the relative degree of Gp ({Gp.relative_degree})"
-            )
         bar = tqdm(grid, desc=f"tune N={n}", unit="eps", disable=not progress, leave=False)
         ok = [feasible(float(e), n)[0] for e in bar]
         if not any(ok):
             continue
-        i = ok.index(True)
-        good = float(grid[i])
-        if i > 0:
-            bad = float(grid[i - 1])
-            while good / bad - 1 > rtol:
-                mid = math.sqrt(good * bad)
-                if feasible(mid, n)[0]:
-                    good = mid
-                else:
-                    bad = mid
+
+        def ok_at(e: float, n: int = n) -> bool:
+            return feasible(e, n)[0]
+
+        good = _bisect(ok_at, grid, ok.index(True), rtol)
         checks = feasible(good, n)[1]
         cand = TuneResult(good, n, filter_bandwidth(good, n), margin, required, checks)
         if best is None or cand.bandwidth > best.bandwidth:

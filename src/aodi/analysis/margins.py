@@ -24,6 +24,7 @@ still returned but mean little.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,7 +65,7 @@ class Margins:
 def _crossings(
     fun: NDArray[np.float64],
     w: NDArray[np.float64],
-    f: object,
+    f: Callable[[float], float],
     keep: NDArray[np.bool_] | None = None,
 ) -> list[float]:
     """Refined roots of the scalar function *f* at sign changes of *fun* on grid *w*.
@@ -82,7 +83,7 @@ def _crossings(
     idx = np.flatnonzero(change)
     for i in idx:
         a, b = float(w[i]), float(w[i + 1])
-        out.append(float(brentq(f, a, b, xtol=1e-12 * a, rtol=4 * np.finfo(float).eps)))  # type: ignore[arg-type]
+        out.append(float(brentq(f, a, b, xtol=1e-12 * a, rtol=4 * np.finfo(float).eps)))
     return sorted(out)
 
 

@@ -45,6 +45,7 @@ from .two_cart_model import (
     matrices,
     open_loop_tf,
     plant,
+    rational_plant,
 )
 
 __all__ = ["CASES", "TwoCartResults", "compute", "primary_model", "reproduce"]
@@ -155,7 +156,7 @@ def compute(*, dt: float = DEFAULT_DT, progress: bool = False) -> TwoCartResults
     q = design.Q.freqresp(omega)
     curves = {
         "F": np.abs(open_loop_tf(NOMINAL).freqresp(omega)),
-        "G": np.abs(plant(NOMINAL, tau=0.0).freqresp(omega)),  # type: ignore[union-attr]
+        "G": np.abs(rational_plant(NOMINAL).freqresp(omega)),
         "Gp": np.abs(gp),
         "H": np.abs((1 - plant_response(plant(NOMINAL, tau=0.0), omega) / gp) * q),
         "H_delay": np.abs((1 - plant_response(plant(NOMINAL, tau=TAU), omega) / gp) * q),
@@ -307,7 +308,7 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             f"exact verdict: {pdl.summary.stability.reason}; a 10th-order Pade approximation "
             f"gives {pdl.pade_unstable_poles} unstable poles too; {ev_p}. The state feedback "
             "K does not stabilise the perturbed carts (G has a pole at "
-            f"{max(plant(PERTURBED, tau=0.0).poles().real):.4f}), so Theorem 2 does not "  # type: ignore[union-attr]
+            f"{max(rational_plant(PERTURBED).poles().real):.4f}), so Theorem 2 does not "
             f"apply (small-gain peak {pdl.summary.small_gain.peak:.3f}). Without the delay "
             f"the AOD-DI loop is stable ({pnd.stability.reason}), but the delay it tolerates "
             f"at the plant input is only {pnd.margins.delay_margin:.4f} s < 0.05 s. Even if "

@@ -118,6 +118,15 @@ def open_loop_tf(p: CartParameters) -> TransferFunction:
     return TransferFunction.from_ss(StateSpace(A, b, c, [[0.0]]))
 
 
+def rational_plant(
+    p: CartParameters = NOMINAL, *, gain: tuple[float, ...] = GAIN
+) -> TransferFunction:
+    """``G(s) = c (sI - A - b K)^-1 b`` without the actuator delay, as a transfer function."""
+    A, b, _, c = matrices(p)
+    k = np.asarray(gain, dtype=np.float64).reshape(1, 4)
+    return TransferFunction.from_ss(StateSpace(A + b @ k, b, c, [[0.0]]))
+
+
 def plant(
     p: CartParameters = NOMINAL,
     *,
@@ -139,7 +148,7 @@ def plant(
     if tau == 0.0:
         if with_load:
             return StateSpace(A + b @ k, np.hstack([b, b_xi]), c, [[0.0, 0.0]])
-        return TransferFunction.from_ss(StateSpace(A + b @ k, b, c, [[0.0]]))
+        return rational_plant(p, gain=gain)
     return DelayedSystem.delayed_state_feedback(
         A, b, c, k, float(tau), disturbance=b_xi if with_load else None
     )

@@ -51,6 +51,24 @@ def _split(theta: NDArray[np.float64], n: int) -> tuple[NDArray[np.float64], NDA
     return np.concatenate([[1.0], theta[:n]]), theta[n:]
 
 
+def _sanathanan_koerner(
+    g: NDArray[np.complex128], s: NDArray[np.complex128], n: int, m: int, iterations: int
+) -> NDArray[np.float64]:
+    """The starting fit: iteratively reweighted linear least squares on ``A g - B``."""
+    a_prev = np.ones_like(s)
+    theta = np.zeros(n + m + 1)
+    for _ in range(iterations):
+        weight = 1.0 / np.abs(g * a_prev)
+        cols = [g * s ** (n - i) for i in range(1, n + 1)] + [-(s ** (m - j)) for j in range(m + 1)]
+        M = np.column_stack(cols) * weight[:, None]
+        rhs = -g * s**n * weight
+        theta = np.linalg.lstsq(
+            np.vstack([M.real, M.imag]), np.concatenate([rhs.real, rhs.imag]), rcond=None
+        )[0]
+        a_prev = np.asarray(np.polyval(_split(theta, n)[0], s), dtype=np.complex128)
+    return np.asarray(theta, dtype=np.float64)
+
+
 def approximate(
     G: Plant,
     n: int,
@@ -107,18 +125,7 @@ def approximate(
     if np.any(g == 0) or not np.all(np.isfinite(g)):
         raise ModelError("G must be finite and nonzero over the band (no zeros on the axis)")
     s = 1j * w
-    # -- Sanathanan-Koerner start ---------------------------------------------------
-    a_prev = np.ones_like(s)
-    theta = np.zeros(n + m + 1)
-    for _ in range(sk_iterations):
-        weight = 1.0 / np.abs(g * a_prev)
-        cols = [g * s ** (n - i) for i in range(1, n + 1)] + [-(s ** (m - j)) for j in range(m + 1)]
-        M = np.column_stack(cols) * weight[:, None]
-        rhs = -g * s**n * weight
-        theta = np.linalg.lstsq(
-            np.vstack([M.real, M.imag]), np.concatenate([rhs.real, rhs.imag]), rcond=None
-        )[0]
-        a_prev = np.asarray(np.polyval(_split(theta, n)[0], s), dtype=np.complex128)
+    theta = _sanathanan_koerner(g, s, n, m, sk_iterations)
 
     def residual(th: NDArray[np.float64]) -> NDArray[np.float64]:
         a, b = _split(th, n)
@@ -129,8 +136,19 @@ def approximate(
     sol = least_squares(residual, theta, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14)
     a, b = _split(sol.x, n)
     model = TransferFunction(b, a)
-    r = residual(sol.x)
-    mag, ph = r[: w.size], r[w.size :]
+    return _result(G, model, band, residual(sol.x), Q)
+
+
+def _result(
+    G: Plant,
+    model: TransferFunction,
+    band: float,
+    r: NDArray[np.float64],
+    Q: TransferFunction | None,
+) -> ApproximationResult:
+    """The result: errors from the log-ratio residual *r*, and the small-gain peak for *Q*."""
+    half = r.size // 2
+    mag, ph = r[:half], r[half:]
     sg = None
     if Q is not None:
         try:

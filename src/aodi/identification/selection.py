@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ConvergenceWarning, IdentificationError
 from .srivc import SRIVC, fit_percent
@@ -29,6 +29,30 @@ class Candidate:
     score: float
     fit_percent: float
     converged: bool
+
+
+def _score(
+    est: SRIVC,
+    tt: NDArray[np.float64],
+    uu: NDArray[np.float64],
+    yy: NDArray[np.float64],
+    criterion: Criterion,
+    validation_fraction: float,
+) -> tuple[float, float] | None:
+    """Fit *est* and return ``(score, fit %)`` for *criterion*; None if it diverges."""
+    if criterion == "validation":
+        cut = int((1 - validation_fraction) * tt.size)
+        est.fit(tt[:cut], uu[:cut], yy[:cut])
+        pred = est.predict(tt, uu)
+        if not np.all(np.isfinite(pred)):
+            return None
+        fit = fit_percent(yy[cut:], pred[cut:])
+        return -fit, fit
+    est.fit(tt, uu, yy)
+    p, N = est.n + est.m + 1, tt.size
+    penalty = 2 * p if criterion == "aic" else p * math.log(N)
+    score = N * math.log(max(est.residual_variance_, 1e-300)) + penalty
+    return float(score), float(est.fit_percent_)
 
 
 def select_order(
@@ -85,32 +109,20 @@ def select_order(
     out: list[Candidate] = []
     first_error: Exception | None = None
     for cand in candidates:
-        n, m = int(cand[0]), int(cand[1])
-        delay = float(cand[2]) if len(cand) > 2 else 0.0  # type: ignore[misc]
+        n, m, *rest = cand
+        n, m = int(n), int(m)
+        delay = float(rest[0]) if rest else 0.0
         est = SRIVC(n, m, delay=delay, hold=hold)
         try:
-            with warnings.catch_warnings():
+            with warnings.catch_warnings(), np.errstate(over="ignore", invalid="ignore"):
                 warnings.simplefilter("ignore", ConvergenceWarning)
-                if criterion == "validation":
-                    cut = int((1 - validation_fraction) * tt.size)
-                    est.fit(tt[:cut], uu[:cut], yy[:cut])
-                    with np.errstate(over="ignore", invalid="ignore"):
-                        pred = est.predict(tt, uu)
-                    if not np.all(np.isfinite(pred)):
-                        continue  # an unstable candidate diverges on the validation data
-                    fit = fit_percent(yy[cut:], pred[cut:])
-                    score = -fit
-                else:
-                    est.fit(tt, uu, yy)
-                    p = n + m + 1
-                    N = tt.size
-                    penalty = 2 * p if criterion == "aic" else p * math.log(N)
-                    score = N * math.log(max(est.residual_variance_, 1e-300)) + penalty
-                    fit = est.fit_percent_
+                scored = _score(est, tt, uu, yy, criterion, validation_fraction)
         except (IdentificationError, np.linalg.LinAlgError) as exc:
             first_error = first_error or exc
             continue
-        out.append(Candidate(n, m, delay, float(score), float(fit), bool(est.converged_)))
+        if scored is not None:  # None: an unstable candidate diverged on the validation data
+            score, fit = scored
+            out.append(Candidate(n, m, delay, score, fit, bool(est.converged_)))
     if not out:
         assert first_error is not None
         raise first_error
