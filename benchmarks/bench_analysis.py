@@ -45,9 +45,9 @@ def main() -> None:
         h = (1 - G.evaluate(s) / design.Gp.evaluate(s)) * design.Q.evaluate(s)
         return float(np.abs(h).max())
 
-    peak = small_gain(design, G).peak
+    peak = small_gain(loop).peak
     print(f"small gain: aodi {peak:.12f}, dense grid {dense():.12f} (the grid is a lower bound)")
-    t_sg = best_of(lambda: small_gain(design, G))
+    t_sg = best_of(lambda: small_gain(loop))
     t_dense = best_of(dense)
     print(
         f"small_gain: aodi {t_sg * 1e3:.1f} ms, dense grid {t_dense * 1e3:.1f} ms, "

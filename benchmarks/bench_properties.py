@@ -58,7 +58,7 @@ def main(n_seeds: int) -> None:
         counts["stable"] += v.stable
         if v.stable != (ref < 0):
             problems.append(f"seed {seed}: aodi stable={v.stable}, python-control max Re {ref:.6g}")
-        if small_gain(case.design, case.G).proves_stability:
+        if small_gain(loop).proves_stability:
             counts["small_gain_proofs"] += 1
             if not v.stable:
                 problems.append(f"seed {seed}: small gain holds but the verdict is unstable")

@@ -31,7 +31,7 @@ def test_small_gain_peak_closed_form(T, eps):
     # whose magnitude peaks at w* = 1/sqrt(T eps) with value T / (T + eps) (calculus).
     Gp = TransferFunction([1.0], [1.0, 1.0])
     G = TransferFunction([1.0 / T], [1.0, 1.0 + 1.0 / T, 1.0 / T])
-    res = small_gain(AODIDesign.from_eps(Gp, eps), G)
+    res = small_gain(ClosedLoop(AODIDesign.from_eps(Gp, eps), G))
     assert res.peak == pytest.approx(T / (T + eps), rel=1e-9)
     assert res.omega == pytest.approx(1 / np.sqrt(T * eps), rel=1e-4)
     assert res.holds and res.applicable
@@ -43,7 +43,7 @@ def test_small_gain_peak_with_exact_delay():
     # the first lobe (0, 2 pi / tau), where the envelope is largest.
     tau, eps = 0.5, 0.1
     Gp = TransferFunction([3.0], [1.0, 2.0])
-    res = small_gain(AODIDesign.from_eps(Gp, eps), Gp.with_delay(tau))
+    res = small_gain(ClosedLoop(AODIDesign.from_eps(Gp, eps), Gp.with_delay(tau)))
 
     def dlog(w):
         return tau / np.tan(w * tau / 2) - 2 * eps**2 * w / (1 + eps**2 * w**2)
@@ -57,7 +57,7 @@ def test_small_gain_peak_with_exact_delay():
 
 def test_rohrs_small_gain_matches_paper_claim_and_dense_grid(rohrs_design, rohrs_G):
     # Paper, Sec. IV.A: the peak of |(1 - G Gp^-1) Q| is below 1, around w = 10 rad/s.
-    res = small_gain(rohrs_design, rohrs_G)
+    res = small_gain(ClosedLoop(rohrs_design, rohrs_G))
     assert res.holds and 5.0 < res.omega < 20.0
     # Independent estimate: a dense linear grid of 2e6 points over [0, 200] rad/s.
     w = np.linspace(0.0, 200.0, 2_000_001)
@@ -65,13 +65,13 @@ def test_rohrs_small_gain_matches_paper_claim_and_dense_grid(rohrs_design, rohrs
     h = (1 - (458 / ((s + 1) * (s**2 + 30 * s + 229))) / (1.76 / (s + 0.8761))) / (0.1 * s + 1)
     assert res.peak == pytest.approx(np.abs(h).max(), rel=1e-8)
     assert res.peak >= np.abs(h).max()
-    rel = relative_peak(rohrs_design, rohrs_G)
+    rel = relative_peak(ClosedLoop(rohrs_design, rohrs_G))
     assert rel.peak == pytest.approx(res.peak, rel=1e-10)  # (1 - G/Gp) Q = -Delta Q
 
 
 def test_small_gain_not_applicable_to_unstable_plant():
     Gp = TransferFunction([1.0], [1.0, 1.0])
-    res = small_gain(AODIDesign.from_eps(Gp, 0.1), TransferFunction([1.0], [1.0, -0.1]))
+    res = small_gain(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), TransferFunction([1.0], [1.0, -0.1])))
     assert not res.applicable and not res.proves_stability
 
 

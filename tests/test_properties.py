@@ -50,7 +50,7 @@ def cases(draw):
 @given(cases())
 def test_peak_agrees_with_dense_grid(case):
     design, G = case
-    res = small_gain(design, G)
+    res = small_gain(ClosedLoop(design, G))
     w = np.logspace(-4, 5, 200_001)
     h = np.abs((1 - G.freqresp(w) / design.Gp.freqresp(w)) * design.Q.freqresp(w))
     dense = max(h.max(), float(abs(1 - G.dcgain() / design.Gp.dcgain())))
@@ -84,7 +84,7 @@ def test_l1_agrees_with_integrated_impulse_response(case):
 @given(cases(), st.integers(0, 2**31 - 1))
 def test_small_gain_implies_bounded_and_theorem3(case, seed):
     design, G = case
-    sg = small_gain(design, G)
+    sg = small_gain(ClosedLoop(design, G))
     if not sg.holds:
         return
     loop = ClosedLoop(design, G)

@@ -112,7 +112,8 @@ def test_unstable_pole_count_and_rightmost_pole():
 
 
 def test_small_gain_implies_stable():
-    proved = [s for s in SEEDS if small_gain(case(s).design, case(s).G).proves_stability]
+    loops = {s: ClosedLoop(case(s).design, case(s).G) for s in SEEDS}
+    proved = [s for s in SEEDS if small_gain(loops[s]).proves_stability]
     assert len(proved) >= 40
     assert [s for s in proved if not verdict(s).stable] == []
 
@@ -215,7 +216,7 @@ def test_small_gain_and_l1_invariant_under_time_scaling(a):
     for seed in SEEDS[::4]:
         c = case(seed)
         s = scaled_time(c, a)
-        g0, g1 = small_gain(c.design, c.G), small_gain(s.design, s.G)
+        g0, g1 = small_gain(ClosedLoop(c.design, c.G)), small_gain(ClosedLoop(s.design, s.G))
         assert g1.peak == pytest.approx(g0.peak, rel=1e-7)
         if verdict(seed).stable and not c.delay:
             b0 = tracking_error_bound(ClosedLoop(c.design, c.G))

@@ -227,7 +227,7 @@ def test_small_gain_with_poles_on_the_axis(den, omega):
     # integrator, undamped mode, double integrator: |(1 - G/Gp) Q| is unbounded at the pole
     G = TransferFunction([1.0], den)
     Gp = TransferFunction([1.0], np.poly([-1.0] * (len(den) - 1)))
-    res = small_gain(AODIDesign.from_eps(Gp, 0.1), G)
+    res = small_gain(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), G))
     assert res.peak == np.inf and res.omega == omega
     assert not res.holds and not res.applicable and not res.bounded
     assert "imaginary axis" in res.reason
@@ -280,7 +280,7 @@ def test_long_delay_analysis_is_refused_with_the_knob():
     # a 1000 s delay: resolving it on the frequency axis needs a point every 2e-4 rad/s
     gp = TransferFunction([1.0], [1.0, 1.0])
     G = gp.with_delay(1000.0)
-    msg = _quick(lambda: small_gain(AODIDesign.from_eps(gp, 0.1), G))
+    msg = _quick(lambda: small_gain(ClosedLoop(AODIDesign.from_eps(gp, 0.1), G)))
     assert "max_frequency_points" in msg
 
 

@@ -10,7 +10,7 @@ Systems", IEEE CDC 2012.
 >>> loop = aodi.ClosedLoop(design, G)
 >>> aodi.closed_loop_stability(loop).stable
 True
->>> bool(aodi.small_gain(design, G).holds)
+>>> bool(aodi.small_gain(loop).holds)
 True
 """
 

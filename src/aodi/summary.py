@@ -78,7 +78,7 @@ def summarize(
 ) -> LoopSummary:
     """Run Theorems 1-3 and the step and sine responses for *design* around *G*."""
     loop = ClosedLoop(design, G)
-    sg = small_gain(design, G)
+    sg = small_gain(loop)
     verdict = closed_loop_stability(loop)
     margins = stability_margins(loop)
     bound = tracking_error_bound(loop) if verdict.stable else None

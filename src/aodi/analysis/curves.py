@@ -17,10 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..loop import ClosedLoop, plant_response
+from ..loop import ClosedLoop
 from ._grid import loop_grid
+from .smallgain import theorem2_curve
 
-__all__ = ["LoopCurves", "loop_curves", "theorem2_curve"]
+__all__ = ["LoopCurves", "loop_curves"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -57,14 +58,6 @@ class LoopCurves:
     Q: FloatArray
     theorem2: FloatArray
     delay: float
-
-
-def theorem2_curve(loop: ClosedLoop, omega: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """``|1 - G Gp^-1|`` and ``|Q|`` at *omega* (their product is Theorem 2's curve)."""
-    w = np.asarray(omega, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        unc = np.abs(1.0 - plant_response(loop.G, w) / loop.design.Gp.freqresp(w))
-    return np.asarray(unc, dtype=np.float64), np.asarray(np.abs(loop.design.Q.freqresp(w)))
 
 
 def loop_curves(loop: ClosedLoop, *, points_per_decade: int = 100) -> LoopCurves:

@@ -28,18 +28,27 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
 from ..controller import AODIDesign
 from ..delay import DelayedSystem
 from ..errors import NumericalError
-from ..loop import Plant, plant_response
+from ..loop import ClosedLoop, Plant, plant_response
 from ..models import TransferFunction
 from ._grid import Model, frequency_grid, rolloff_frequency
 from .stability import plant_is_stable
 
-__all__ = ["PeakResult", "SmallGainResult", "peak_magnitude", "relative_peak", "small_gain"]
+__all__ = [
+    "PeakResult",
+    "SmallGainResult",
+    "peak_magnitude",
+    "relative_peak",
+    "small_gain",
+    "theorem2_curve",
+]
+
+FloatArray = NDArray[np.float64]
 
 #: Relative accuracy promised for the peak value.
 PEAK_RTOL = 1e-6
@@ -85,7 +94,7 @@ class SmallGainResult:
 
 
 def peak_magnitude(
-    response: Callable[[NDArray[np.float64]], NDArray[np.complex128]],
+    response: Callable[[NDArray[np.float64]], NDArray[np.complex128] | NDArray[np.float64]],
     grid: NDArray[np.float64],
 ) -> PeakResult:
     """The supremum of ``|response(w)|`` over ``w >= 0``, refined around every candidate peak.
@@ -210,15 +219,34 @@ def _verdict(res: PeakResult, G: Plant, what: str) -> SmallGainResult:
     return SmallGainResult(res.peak, res.omega, holds, stable, reason=reason)
 
 
-def small_gain(design: AODIDesign, G: Plant) -> SmallGainResult:
+def theorem2_curve(loop: ClosedLoop, omega: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """``|1 - G Gp^-1|`` and ``|Q|`` at *omega*; their product is Theorem 2's curve.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The loop (``Gp``, ``Q`` and the true plant ``G``, delay exact).
+    omega : array_like
+        Frequencies (rad/s).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        The two magnitudes; ``inf`` where ``G`` has a pole on the axis.
+    """
+    w = np.asarray(omega, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        unc = np.abs(1.0 - plant_response(loop.G, w) / loop.design.Gp.freqresp(w))
+    return np.asarray(unc, dtype=np.float64), np.asarray(np.abs(loop.design.Q.freqresp(w)))
+
+
+def small_gain(loop: ClosedLoop) -> SmallGainResult:
     """Theorem 2: ``sup_w |(1 - G Gp^-1) Q (j w)|`` and whether it is below one.
 
     Parameters
     ----------
-    design : AODIDesign
-        The controller (``Gp``, ``Q``).
-    G : TransferFunction, StateSpace or DelayedSystem
-        The true plant (delay exact).
+    loop : ClosedLoop
+        The controller (``Gp``, ``Q``) around the true plant ``G`` (delay exact).
 
     Returns
     -------
@@ -236,44 +264,45 @@ def small_gain(design: AODIDesign, G: Plant) -> SmallGainResult:
     >>> from aodi.models import TransferFunction
     >>> Gp = TransferFunction([1.0], [1.0, 1.0])
     >>> G = TransferFunction([10.0], [1.0, 11.0, 10.0])   # Gp / (0.1 s + 1)
-    >>> res = small_gain(AODIDesign.from_eps(Gp, 0.1), G)
+    >>> res = small_gain(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), G))
     >>> round(res.peak, 9), round(res.omega, 6)   # closed form: T/(T+eps) = 0.5 at 1/sqrt(T eps)
     (0.5, 10.0)
     """
-
-    def h(w: NDArray[np.float64]) -> NDArray[np.complex128]:
-        return (1.0 - plant_response(G, w) / design.Gp.freqresp(w)) * design.Q.freqresp(w)
-
+    G = loop.G
     if _axis_pole_frequency(G) is not None:
         return _verdict(PeakResult(np.inf, 0.0), G, "|(1 - G Gp^-1) Q|")
-    res = peak_magnitude(h, _grid_for(design, G))
+
+    def h(w: NDArray[np.float64]) -> NDArray[np.float64]:
+        unc, q = theorem2_curve(loop, w)
+        return unc * q
+
+    res = peak_magnitude(h, _grid_for(loop.design, G))
     return _verdict(res, G, "|(1 - G Gp^-1) Q|")
 
 
-def relative_peak(design: AODIDesign, G: Plant) -> SmallGainResult:
+def relative_peak(loop: ClosedLoop) -> SmallGainResult:
     """Corollary 1: ``sup_w |Delta Q (j w)|`` with ``Delta = (G - Gp) / Gp``.
+
+    Mathematically equal to :func:`small_gain` (``(1 - G Gp^-1) Q = -Delta Q``);
+    evaluated through ``Delta`` so that a user can inspect the relative error.
 
     Parameters
     ----------
-    design : AODIDesign
-        The controller (``Gp``, ``Q``).
-    G : TransferFunction, StateSpace or DelayedSystem
-        The true plant (delay exact).
+    loop : ClosedLoop
+        The controller (``Gp``, ``Q``) around the true plant ``G`` (delay exact).
 
     Returns
     -------
     SmallGainResult
         As :func:`small_gain`, evaluated through the relative error ``Delta``.
-
-    Mathematically equal to :func:`small_gain` (``(1 - G Gp^-1) Q = -Delta Q``);
-    evaluated through ``Delta`` so that a user can inspect the relative error.
     """
+    design, G = loop.design, loop.G
+    if _axis_pole_frequency(G) is not None:
+        return _verdict(PeakResult(np.inf, 0.0), G, "|Delta Q|")
 
     def dq(w: NDArray[np.float64]) -> NDArray[np.complex128]:
         gp = design.Gp.freqresp(w)
         return (plant_response(G, w) - gp) / gp * design.Q.freqresp(w)
 
-    if _axis_pole_frequency(G) is not None:
-        return _verdict(PeakResult(np.inf, 0.0), G, "|Delta Q|")
     res = peak_magnitude(dq, _grid_for(design, G))
     return _verdict(res, G, "|Delta Q|")

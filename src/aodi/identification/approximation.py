@@ -29,7 +29,7 @@ from scipy.optimize import least_squares
 from ..analysis import SmallGainResult, small_gain
 from ..controller import AODIDesign
 from ..errors import AssumptionError, ModelError
-from ..loop import Plant, plant_response
+from ..loop import ClosedLoop, Plant, plant_response
 from ..models import TransferFunction
 
 __all__ = ["ApproximationResult", "approximate"]
@@ -152,7 +152,7 @@ def _result(
     sg = None
     if Q is not None:
         try:
-            sg = small_gain(AODIDesign(model, Q), G)
+            sg = small_gain(ClosedLoop(AODIDesign(model, Q), G))
         except AssumptionError:
             sg = None  # the fitted model is not a valid Gp (non-minimum phase or unstable)
     return ApproximationResult(
