@@ -21,6 +21,7 @@ import numpy as np
 import scipy.signal
 
 from ..analysis import TrackingBound
+from ..analysis.smallgain import theorem2_curve
 from ..controller import AODIDesign
 from ..errors import NumericalError
 from ..identification import SRIVC, Candidate, select_order
@@ -69,7 +70,9 @@ class Identification:
     summary: LoopSummary
 
 
-def identify_primary(*, seed: int = ID_SEED) -> Identification:
+def identify_primary(
+    *, seed: int = ID_SEED, dt: float = DEFAULT_DT, t_final: float = T_FINAL
+) -> Identification:
     """Excite G with a PRBS, add noise, identify a first-order Gp by SRIVC and check it.
 
     The data come from scipy's exact ZOH discretisation of G (the input is
@@ -87,7 +90,8 @@ def identify_primary(*, seed: int = ID_SEED) -> Identification:
     est = SRIVC(1, 0).fit(t, u, y)
     ranking = select_order(t, u, y, [(1, 0), (2, 0), (2, 1), (3, 0), (3, 1)], criterion="bic")
     design = AODIDesign.from_eps(est.model_, EPS)
-    summary = summarize(design, G, t_final=T_FINAL, dt=DEFAULT_DT, reference_start=REFERENCE_START)
+    # the loop with the identified Gp is simulated like the paper's (same dt and horizon)
+    summary = summarize(design, G, t_final=t_final, dt=dt, reference_start=REFERENCE_START)
     return Identification(est.model_, est.std_, est.fit_percent_, est.message_, ranking, summary)
 
 
@@ -114,11 +118,9 @@ def compute(*, dt: float = DEFAULT_DT, t_final: float = T_FINAL) -> RohrsResults
     design = AODIDesign.from_eps(primary_model(), EPS)
     summary = summarize(design, G, t_final=t_final, dt=dt, reference_start=REFERENCE_START)
     omega = np.logspace(-2, 3, 1001)
-    ratio = G.freqresp(omega) / design.Gp.freqresp(omega)
-    q = design.Q.freqresp(omega)
-    return RohrsResults(
-        summary, G, identify_primary(), omega, np.abs(1 - ratio), np.abs(q), np.abs((1 - ratio) * q)
-    )
+    unc, q = theorem2_curve(summary.loop, omega)
+    ident = identify_primary(dt=dt, t_final=t_final)
+    return RohrsResults(summary, G, ident, omega, unc, q, unc * q)
 
 
 def _tf_text(G: TransferFunction) -> str:

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from ..analysis import closed_loop_stability
+from ..analysis import StabilityVerdict, closed_loop_stability
+from ..analysis.smallgain import theorem2_curve
 from ..analysis.stability import plant_is_stable
 from ..controller import AODIDesign, lowpass
 from ..delay import DelayedSystem
@@ -35,7 +36,7 @@ from ..reporting import Claim, Verdict, markdown_table, tf_text
 from ..signals import DEFAULT_DT, time_grid
 from ..simulation import simulate
 from ..summary import STEADY_WINDOW, LoopSummary, summarize
-from ..tuning import TuneResult, tune
+from ..tuning import TuneResult, filter_bandwidth, tune
 from .two_cart_model import (
     NOMINAL,
     PERTURBED,
@@ -60,6 +61,10 @@ NOISE_SKIP = 50.0
 NOISE_SEED = 20121210
 #: Tuning: a delay margin of at least 20 ms on every plant of the set.
 TUNE_MARGIN = 0.02
+#: The eps scan of the tuning (log-spaced points before bisection) and the orders tried.
+TUNE_EPS_RANGE = (0.005, 2.0)
+TUNE_POINTS = 25
+TUNE_ORDERS = (3, 4)
 #: Band (rad/s) of the third-order approximation of G: where (1 - G/Gp) Q peaks (Fig. 5).
 APPROX_BAND = 2.0
 
@@ -94,6 +99,7 @@ class TwoCartResults:
     tuned_summaries: dict[str, LoopSummary]
     approximation: ApproximationResult
     paper_gp_errors: tuple[float, float]
+    input_delay_only: StabilityVerdict  # perturbed carts, only u delayed (G0 e^{-s tau})
     omega: np.ndarray
     curves: dict[str, np.ndarray]
 
@@ -138,11 +144,11 @@ def compute(*, dt: float = DEFAULT_DT, progress: bool = False) -> TwoCartResults
     tuned = tune(
         primary_model(),
         tune_set,
-        orders=[3, 4],
+        orders=list(TUNE_ORDERS),
         margin="delay",
         required=TUNE_MARGIN,
-        eps_range=(0.005, 2.0),
-        points=25,
+        eps_range=TUNE_EPS_RANGE,
+        points=TUNE_POINTS,
         progress=progress,
     )
     tuned_design = AODIDesign(primary_model(), lowpass(tuned.eps, tuned.N))
@@ -151,18 +157,29 @@ def compute(*, dt: float = DEFAULT_DT, progress: bool = False) -> TwoCartResults
         for name, G in (("nominal_delay", tune_set[0]), ("perturbed_delay", tune_set[1]))
     }
     approx = approximate(plant(NOMINAL, tau=0.0), 3, 0, APPROX_BAND, Q=design.Q)
+    input_only = closed_loop_stability(
+        ClosedLoop(design, rational_plant(PERTURBED).with_delay(TAU))
+    )
     omega = np.logspace(-2, 3, 2001)
-    gp = design.Gp.freqresp(omega)
-    q = design.Q.freqresp(omega)
     curves = {
         "F": np.abs(open_loop_tf(NOMINAL).freqresp(omega)),
         "G": np.abs(rational_plant(NOMINAL).freqresp(omega)),
-        "Gp": np.abs(gp),
-        "H": np.abs((1 - plant_response(plant(NOMINAL, tau=0.0), omega) / gp) * q),
-        "H_delay": np.abs((1 - plant_response(plant(NOMINAL, tau=TAU), omega) / gp) * q),
+        "Gp": np.abs(design.Gp.freqresp(omega)),
+        "H": np.prod(theorem2_curve(ClosedLoop(design, plant(NOMINAL, tau=0.0)), omega), axis=0),
+        "H_delay": np.prod(
+            theorem2_curve(ClosedLoop(design, plant(NOMINAL, tau=TAU)), omega), axis=0
+        ),
     }
     return TwoCartResults(
-        design, cases, tuned, tuned_summaries, approx, _band_errors(design.Gp), omega, curves
+        design,
+        cases,
+        tuned,
+        tuned_summaries,
+        approx,
+        _band_errors(design.Gp),
+        input_only,
+        omega,
+        curves,
     )
 
 
@@ -191,13 +208,18 @@ def _tracking_ok(s: LoopSummary) -> tuple[bool, str]:
     )
 
 
-def _claims(res: TwoCartResults) -> list[Claim]:
+def _verdict(flag: bool) -> Verdict:
+    return "confirmed" if flag else "contradicted"
+
+
+def _model_claims(res: TwoCartResults) -> list[Claim]:
+    """B1-B4 and B11: the model, F, G and the approximation Gp."""
+    v = _verdict
     A, *_ = matrices(NOMINAL)
     A_printed, *_ = matrices(PRINTED)
     max_re = float(np.max(np.linalg.eigvals(A).real))
     max_re_printed = float(np.max(np.linalg.eigvals(A_printed).real))
-    G = plant(NOMINAL, tau=0.0)
-    assert isinstance(G, TransferFunction)
+    G = rational_plant(NOMINAL)
     band = (res.omega >= 0.1) & (res.omega <= 1.0)
     f_band = res.curves["F"][band]
     f_ratio = float(f_band.max() / f_band.min())
@@ -205,30 +227,16 @@ def _claims(res: TwoCartResults) -> list[Claim]:
     f_peaks = int(inner.size)
     f_peak_w = res.omega[band][inner]
     g_mono = bool(np.all(np.diff(res.curves["G"]) <= 1e-12))
-    c = res.cases
-    sg0 = c["nominal_no_delay"].summary.small_gain
-    sgd = c["nominal_delay"].summary.small_gain
-    nd, pdl = c["nominal_delay"], c["perturbed_delay"]
-    ok_n, ev_n = _tracking_ok(nd.summary)
-    ok_p, ev_p = _tracking_ok(pdl.summary)
-    pnd = c["perturbed_no_delay"].summary
     printed = (0.1, 0.15, 1.0, 2.05, 1.565, 0.527, 0.066)
     derived = (*G.num, *G.den)
     coeff_ok = all(abs(a - b) <= 5e-4 for a, b in zip(printed, derived, strict=True))
-
-    g0_pert = plant(PERTURBED, tau=0.0)
-    assert isinstance(g0_pert, TransferFunction)
-    input_only = closed_loop_stability(ClosedLoop(res.design, g0_pert.with_delay(TAU)))
     ap = res.approximation
     paper_coeffs = np.array([0.1089, 0.869, 0.3558, 0.04784])
     ours = np.array([ap.model.num[-1], *ap.model.den[1:]])
     coeff_dev = float(np.max(np.abs(ours / paper_coeffs - 1)))
     approx_close = coeff_dev < 0.05
-
-    def v(flag: bool) -> Verdict:
-        return "confirmed" if flag else "contradicted"
-
-    claims = [
+    sg0 = res.cases["nominal_no_delay"].summary.small_gain
+    return [
         Claim(
             "B1",
             "The matrix A is stable but with a small stability margin, the maximum real part "
@@ -267,6 +275,35 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             if g_mono
             else "|G(jw)| is not monotone over 0.01-1000 rad/s.",
         ),
+        Claim(
+            "B11",
+            "G is approximated by the simpler Gp = 0.1089/(s^3 + 0.869 s^2 + 0.3558 s + "
+            "0.04784) (a low-frequency approximation, Remark 2 and ref. [12]).",
+            v(approx_close),
+            f"a third-order fit of G over [0, {APPROX_BAND:g}] rad/s (log magnitude and phase, "
+            f"Levenberg-Marquardt) gives {tf_text(ap.model.num.tolist(), ap.model.den.tolist())}"
+            f": coefficients within {100 * coeff_dev:.1f} % of the paper's (criterion 5 %). "
+            f"Errors over the band: ours {ap.max_magnitude_error_db:.2f} dB / "
+            f"{ap.max_phase_error_deg:.2f} deg, the paper's {res.paper_gp_errors[0]:.2f} dB / "
+            f"{res.paper_gp_errors[1]:.2f} deg; small-gain peak with Q: ours "
+            f"{ap.small_gain.peak if ap.small_gain else float('nan'):.4f}, the paper's "
+            f"{sg0.peak:.4f}. The paper does not say which band or criterion it used.",
+        ),
+    ]
+
+
+def _theorem_claims(res: TwoCartResults) -> list[Claim]:
+    """B5-B8: Theorem 2 and the tracking of the nominal and perturbed carts."""
+    v = _verdict
+    c = res.cases
+    sg0 = c["nominal_no_delay"].summary.small_gain
+    sgd = c["nominal_delay"].summary.small_gain
+    nd, pdl = c["nominal_delay"], c["perturbed_delay"]
+    ok_n, ev_n = _tracking_ok(nd.summary)
+    ok_p, ev_p = _tracking_ok(pdl.summary)
+    pnd = c["perturbed_no_delay"].summary
+    input_only = res.input_delay_only
+    return [
         Claim(
             "B5",
             "|(1 - G Gp^-1) Q (jw)| reaches its maximum, below 1, around w = 2 rad/s (Fig. 5).",
@@ -315,20 +352,13 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             "only u were delayed and the state feedback were not (G0 e^(-0.05 s)), the loop "
             f"would be {'stable' if input_only.stable else 'unstable'} ({input_only.reason}).",
         ),
-        Claim(
-            "B11",
-            "G is approximated by the simpler Gp = 0.1089/(s^3 + 0.869 s^2 + 0.3558 s + "
-            "0.04784) (a low-frequency approximation, Remark 2 and ref. [12]).",
-            v(approx_close),
-            f"a third-order fit of G over [0, {APPROX_BAND:g}] rad/s (log magnitude and phase, "
-            f"Levenberg-Marquardt) gives {tf_text(ap.model.num.tolist(), ap.model.den.tolist())}"
-            f": coefficients within {100 * coeff_dev:.1f} % of the paper's (criterion 5 %). "
-            f"Errors over the band: ours {ap.max_magnitude_error_db:.2f} dB / "
-            f"{ap.max_phase_error_deg:.2f} deg, the paper's {res.paper_gp_errors[0]:.2f} dB / "
-            f"{res.paper_gp_errors[1]:.2f} deg; small-gain peak with Q: ours "
-            f"{ap.small_gain.peak if ap.small_gain else float('nan'):.4f}, the paper's "
-            f"{sg0.peak:.4f}. The paper does not say which band or criterion it used.",
-        ),
+    ]
+
+
+def _remark_claims(res: TwoCartResults) -> list[Claim]:
+    """B9-B10: the unmodelled gain and Remark 5 (tuning eps)."""
+    v = _verdict
+    return [
         Claim(
             "B9",
             "v is subject to an unmodelled high-frequency gain.",
@@ -345,6 +375,10 @@ def _claims(res: TwoCartResults) -> list[Claim]:
             f"{', '.join(f'{ch.margin:.4f} s' for ch in res.tuned.checks)} (fig7.png).",
         ),
     ]
+
+
+def _claims(res: TwoCartResults) -> list[Claim]:
+    claims = [*_model_claims(res), *_theorem_claims(res), *_remark_claims(res)]
     return sorted(claims, key=lambda c: int(c.id[1:]))
 
 
@@ -528,8 +562,8 @@ def _report(res: TwoCartResults, data: dict[str, Any]) -> str:
 Widest filter bandwidth such that the nominal and the perturbed carts, both with the
 0.05 s delay, keep a delay margin of at least {TUNE_MARGIN} s; N in {{3, 4}}, eps scanned
 over [0.005, 2] and refined by bisection: **eps = {t.eps:.4f}, N = {t.N}** (bandwidth
-{t.bandwidth:.2f} rad/s; the paper's eps = 0.02, N = 4 has bandwidth
-{np.sqrt(2**0.25 - 1) / 0.02:.2f} rad/s but destabilises the perturbed carts).
+{t.bandwidth:.2f} rad/s; the paper's eps = {EPS:g}, N = {N} has bandwidth
+{filter_bandwidth(EPS, N):.2f} rad/s but destabilises the perturbed carts).
 Delay margins with the tuned filter: {", ".join(f"{c.margin:.4f} s" for c in t.checks)}.
 `fig7.png` shows the tuned loop's responses.
 
@@ -575,7 +609,7 @@ def reproduce(out: Path, *, dt: float = DEFAULT_DT, progress: bool = False) -> d
             ("(c) sine, nominal, delay", c["nominal_delay"].summary.sine),
             ("(d) sine, perturbed, delay", c["perturbed_delay"].summary.sine),
         ],
-        title="Two carts: Fig. 6 (tau = 0.05 s, eps = 0.02, N = 4)",
+        title=f"Two carts: Fig. 6 (tau = {TAU:g} s, eps = {EPS:g}, N = {N})",
     )
     fig6.savefig(out / "fig6.png", dpi=110)
     ts = res.tuned_summaries

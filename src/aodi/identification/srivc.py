@@ -333,9 +333,9 @@ class SRIVC:
                     f"{np.roots(a_hat)}); try other orders, a longer record or a richer input"
                 )
                 return _Iterate(theta, zeta, k0, False, msg, it)
-            if it == 1:
-                # the discarded start is fixed from the first auxiliary model on, so that
-                # the iterations work on one sample set and can settle
+            if it <= 2:
+                # the discarded start follows the first auxiliary models and is fixed from
+                # the second on, so that the iterations work on one sample set and settle
                 k0 = self._discard_index(a_pre, data.t)
             new, zeta = self._iv_step(a_pre, data, x_hat, k0)
             change = float(np.linalg.norm(new - theta)) / max(float(np.linalg.norm(new)), 1e-300)
