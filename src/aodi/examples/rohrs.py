@@ -285,39 +285,58 @@ def _identification_json(ident: Identification) -> dict[str, Any]:
 
 
 def _report(res: RohrsResults, data: dict[str, Any]) -> str:
-    sm = res.summary
-    sg, st, m, b = sm.small_gain, sm.stability, sm.margins, _bound(sm)
-    pole_list = sorted([] if st.poles is None else st.poles, key=lambda p: p.real)
-    poles = ", ".join(f"{p.real:.4f}{p.imag:+.4f}j" for p in pole_list)
     claims = markdown_table(
         ["id", "claim (paper, Sec. IV.A)", "verdict", "evidence"],
         [(c.id, c.statement, f"**{c.verdict}**", c.evidence) for c in data["claims"]],
     )
-    return f"""# Rohrs' example (Quan & Cai 2012, Sec. IV.A), reproduced by aodi
+    return "\n".join(
+        [
+            "# Rohrs' example (Quan & Cai 2012, Sec. IV.A), reproduced by aodi\n",
+            _models_section(),
+            _method_section(res),
+            _results_section(res),
+            "## The paper's claims\n" + claims + "\n",
+            _identification_section(res),
+            _noticed_section(res),
+            _FIGURES_SECTION,
+        ]
+    )
 
-## Models
+
+def _models_section() -> str:
+    return f"""## Models
 - True plant (unknown to the designer): G(s) = 2/(s+1) * 229/(s^2+30s+229)
   = 458/(s^3 + 31 s^2 + 259 s + 229).
 - Primary model: Gp = Go = 1.76/(s + 0.8761).
-- Filter: Q(s) = 1/(0.1 s + 1) (N = 1, the relative degree of Gp).
-- References: r = yd/(s+1), yd a unit step or sin(t), both from t = 1 s; d = 0.
+- Filter: Q(s) = 1/({EPS:g} s + 1) (N = 1, the relative degree of Gp).
+- References: r = yd/(s+1), yd a unit step or sin(t), both from t = 1 s; d = 0.\n"""
 
-## How the numbers were computed
+
+def _method_section(res: RohrsResults) -> str:
+    sm = res.summary
+    sg, b = sm.small_gain, _bound(sm)
+    return f"""## How the numbers were computed
 - **Theorem 2** (small gain): sup_w |(1 - G Gp^-1) Q (jw)| on a logarithmic grid of
   200 points per decade plus every pole and zero frequency, each local maximum refined by
   Brent's method; relative accuracy {sg.rtol:g} or better.
-- **Theorem 1** (exact verdict): eigenvalues of the closed-loop state matrix of the
-  observer-form realisation (the loop is rational). The pole of Gp at -0.8761 is a fixed
-  mode of that realisation.
+- **Theorem 1** (exact verdict): eigenvalues of the unity-feedback loop C G (the loop is
+  rational), each judged against its own rounding bound, plus the pole of Gp at -0.8761, a
+  fixed mode of the observer realisation (13)-(14).
 - **Margins** of the equivalent loop L = C G, C = Q/((1 - Q) Gp): crossings bracketed on
   the grid and refined by Brent's root finder.
 - **Theorem 3**: ||P||_L1 = |D| + int |C e^(At) B| dt by exact matrix-exponential
   stepping with sign changes located by root finding; tail bound {b.tail_bound:.2g}.
 - **Responses**: exact first-order-hold discretisation of the closed loop (matrix
   exponential), step {sm.step.dt:g} s, 0 to {sm.step.t[-1]:g} s. The references are
-  sampled from their closed forms.
+  sampled from their closed forms.\n"""
 
-## Results
+
+def _results_section(res: RohrsResults) -> str:
+    sm = res.summary
+    sg, st, m, b = sm.small_gain, sm.stability, sm.margins, _bound(sm)
+    pole_list = sorted([] if st.poles is None else st.poles, key=lambda p: p.real)
+    poles = ", ".join(f"{p.real:.4f}{p.imag:+.4f}j" for p in pole_list)
+    return f"""## Results
 {
         markdown_table(
             ["quantity", "value"],
@@ -343,12 +362,11 @@ def _report(res: RohrsResults, data: dict[str, Any]) -> str:
                 ),
             ],
         )
-    }
+    }\n"""
 
-## The paper's claims
-{claims}
 
-## Gp from data
+def _identification_section(res: RohrsResults) -> str:
+    return f"""## Gp from data
 The paper says Go was "obtained from the input and output data" without giving either. Here
 G is excited by a PRBS of amplitude 1 and clock period {TC} s for {T_ID:g} s, sampled every
 {DT_ID} s (a PRBS of clock T_c has a flat spectrum to within 3 dB up to about 2.8/T_c = {
@@ -363,17 +381,24 @@ rad/s). White noise of {100 * NOISE_REL:g} % of the output's standard deviation 
 the identified first-order Gp and the same Q, the small-gain peak is
 {res.identification.summary.small_gain.peak:.4f} at {
         res.identification.summary.small_gain.omega:.3g}
-rad/s and the loop is {"stable" if res.identification.summary.stability.stable else "UNSTABLE"}.
+rad/s and the loop is {
+        "stable" if res.identification.summary.stability.stable else "UNSTABLE"
+    }.\n"""
 
-## Noticed
+
+def _noticed_section(res: RohrsResults) -> str:
+    sm = res.summary
+    st, m, b = sm.stability, sm.margins, _bound(sm)
+    return f"""## Noticed
 - The loop is stable but lightly damped: the dominant closed-loop pair has damping
   ratio {_damping(st.poles):.3f}, and the phase margin is {m.phase_margin:.1f} deg. An
   extra input delay of only {1000 * m.delay_margin:.0f} ms would destabilise it; the paper
   does not discuss the delay robustness of this example.
 - ||P||_L1 = {b.P_L1:.3f} makes Theorem 3's bound conservative by a factor of about
-  {b.bound(1.0) / max(sm.step.max_abs_error(), 1e-300):.0f} for the step.
+  {b.bound(1.0) / max(sm.step.max_abs_error(), 1e-300):.0f} for the step.\n"""
 
-## Figures
+
+_FIGURES_SECTION = """## Figures
 - `fig2.png`: |1 - G Gp^-1|, |Q| and |(1 - G Gp^-1) Q| (the paper's Fig. 2).
 - `fig3.png`: step and sine tracking, r and y above, e below (the paper's Fig. 3).
 

@@ -31,7 +31,7 @@ from ..loop import ClosedLoop, Plant, plant_response
 from ..models import TransferFunction
 from ..noise import first_order_noise, stationary_variance
 from ..plotting import plot_magnitudes, plot_tracking
-from ..report.serialize import finite_or_none, small_gain_json, write_json
+from ..report.serialize import finite_or_none, response_json, small_gain_json, write_json
 from ..reporting import Claim, Verdict, markdown_table, tf_text
 from ..signals import DEFAULT_DT, time_grid
 from ..simulation import simulate
@@ -382,43 +382,31 @@ def _claims(res: TwoCartResults) -> list[Claim]:
     return sorted(claims, key=lambda c: int(c.id[1:]))
 
 
+def _case_json(cr: CaseResult) -> dict[str, Any]:
+    """One case of ``metrics.json``: verdicts, margins, responses, noise."""
+    s = cr.summary
+    st = s.stability
+    return {
+        "stable": st.stable,
+        "method": st.method,
+        "unstable_poles": st.unstable_poles,
+        "plant_stable": cr.plant_stable,
+        "pade10_unstable_poles": cr.pade_unstable_poles,
+        "small_gain": small_gain_json(s.small_gain),
+        "delay_margin": s.margins.delay_margin if st.stable else 0.0,
+        "gain_margin": s.margins.gain_margin,
+        "phase_margin_deg": s.margins.phase_margin,
+        "P_L1": s.bound.P_L1 if s.bound is not None else None,
+        "responses": {"step": response_json(s.step, "step"), "sine": response_json(s.sine, "sine")},
+        "noise": {"rms_error": cr.noise_rms},
+    }
+
+
 def metrics(res: TwoCartResults) -> dict[str, Any]:
     """The ``metrics.json`` content."""
     A, *_ = matrices(NOMINAL)
-    G = plant(NOMINAL, tau=0.0)
-    assert isinstance(G, TransferFunction)
-    cases: dict[str, Any] = {}
-    for name, cr in res.cases.items():
-        s = cr.summary
-        st = s.stability
-        diverged = s.sine.diverged
-        cases[name] = {
-            "stable": st.stable,
-            "method": st.method,
-            "unstable_poles": st.unstable_poles,
-            "plant_stable": cr.plant_stable,
-            "pade10_unstable_poles": cr.pade_unstable_poles,
-            "small_gain": small_gain_json(s.small_gain),
-            "delay_margin": s.margins.delay_margin if st.stable else 0.0,
-            "gain_margin": s.margins.gain_margin,
-            "phase_margin_deg": s.margins.phase_margin,
-            "P_L1": s.bound.P_L1 if s.bound is not None else None,
-            "responses": {
-                "step": {
-                    "max_abs_error": None if s.step.diverged else s.step.max_abs_error(),
-                    "final_abs_error": None if s.step.diverged else s.step.final_abs_error(),
-                    "diverged": s.step.diverged,
-                },
-                "sine": {
-                    "steady_state_amplitude": None
-                    if diverged
-                    else s.sine.amplitude(last=STEADY_WINDOW),
-                    "max_abs_error": None if diverged else s.sine.max_abs_error(),
-                    "diverged": diverged,
-                },
-            },
-            "noise": {"rms_error": cr.noise_rms},
-        }
+    G = rational_plant(NOMINAL)
+    cases = {name: _case_json(cr) for name, cr in res.cases.items()}
     return {
         "example": "two-cart",
         "model_check": {
