@@ -6,6 +6,8 @@
 * :func:`tracking_error_bound` / :func:`l1_norm` - Theorem 3 / Corollary 2.
 """
 
+from .curves import LoopCurves as LoopCurves
+from .curves import loop_curves as loop_curves
 from .l1 import L1Result as L1Result
 from .l1 import TrackingBound as TrackingBound
 from .l1 import l1_norm as l1_norm
@@ -18,12 +20,16 @@ from .smallgain import SmallGainResult as SmallGainResult
 from .smallgain import peak_magnitude as peak_magnitude
 from .smallgain import relative_peak as relative_peak
 from .smallgain import small_gain as small_gain
+from .smallgain import theorem2_curve as theorem2_curve
 from .stability import StabilityVerdict as StabilityVerdict
 from .stability import closed_loop_stability as closed_loop_stability
 from .stability import count_rhp_zeros as count_rhp_zeros
+from .stability import delayed_modes as delayed_modes
+from .stability import eigenvalue_bounds as eigenvalue_bounds
 
 __all__ = [
     "L1Result",
+    "LoopCurves",
     "Margins",
     "PeakResult",
     "SmallGainResult",
@@ -31,11 +37,15 @@ __all__ = [
     "TrackingBound",
     "closed_loop_stability",
     "count_rhp_zeros",
+    "delayed_modes",
+    "eigenvalue_bounds",
     "l1_norm",
     "l1_norm_delayed",
+    "loop_curves",
     "peak_magnitude",
     "relative_peak",
     "small_gain",
     "stability_margins",
+    "theorem2_curve",
     "tracking_error_bound",
 ]
