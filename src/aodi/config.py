@@ -45,7 +45,6 @@ Instead of ``num``/``den`` a model may be given as ``zeros``, ``poles`` and
 
 from __future__ import annotations
 
-import math
 import tomllib
 import warnings
 from contextlib import AbstractContextManager
@@ -53,19 +52,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from .controller import AODIDesign
-from .delay import DelayedSystem
-from .errors import AodiError, ConfigError, ModelError
+from .errors import AodiError, ConfigError
 from .identification import SRIVC, ConvergenceWarning, approximate
 from .identification.data import read_csv
 from .limits import Limits, override
 from .loop import Plant
 from .models import TransferFunction
+from .plants import state_feedback_plant
 from .signals import DEFAULT_DT
-from .statespace import StateSpace
 
 #: The file format of ``aodi tune``.
 TUNE_FORMAT = """File format (TOML; unknown keys are errors):
@@ -192,15 +189,7 @@ class PlantSpec(ModelSpec):
         sf = self.state_feedback
         if sf is None:
             return self.build(self.delay)
-        if not (math.isfinite(self.delay) and self.delay >= 0):
-            raise ModelError(f"delay must be finite and >= 0, got {self.delay}")
-        A = np.asarray(sf.A, dtype=np.float64)
-        b = np.asarray(sf.b, dtype=np.float64).reshape(-1, 1)
-        c = np.asarray(sf.c, dtype=np.float64).reshape(1, -1)
-        K = np.asarray(sf.K, dtype=np.float64).reshape(1, -1)
-        if self.delay == 0.0:
-            return TransferFunction.from_ss(StateSpace(A + b @ K, b, c, [[0.0]]))
-        return DelayedSystem.delayed_state_feedback(A, b, c, K, self.delay)
+        return state_feedback_plant(sf.A, sf.b, sf.c, sf.K, delay=self.delay)
 
 
 class FilterSpec(_Strict):

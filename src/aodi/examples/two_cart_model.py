@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from ..delay import DelayedSystem
 from ..errors import ModelError
 from ..models import TransferFunction
+from ..plants import state_feedback_plant
 from ..statespace import StateSpace
 
 __all__ = [
@@ -122,9 +123,9 @@ def rational_plant(
     p: CartParameters = NOMINAL, *, gain: tuple[float, ...] = GAIN
 ) -> TransferFunction:
     """``G(s) = c (sI - A - b K)^-1 b`` without the actuator delay, as a transfer function."""
-    A, b, _, c = matrices(p)
-    k = np.asarray(gain, dtype=np.float64).reshape(1, 4)
-    return TransferFunction.from_ss(StateSpace(A + b @ k, b, c, [[0.0]]))
+    G = plant(p, gain=gain, tau=0.0)
+    assert isinstance(G, TransferFunction)  # no delay and no load: always rational
+    return G
 
 
 def plant(
@@ -141,16 +142,9 @@ def plant(
     cart 2 (a :class:`StateSpace` when ``tau = 0``), for simulations that
     inject it where it acts.
     """
-    if tau < 0 or not math.isfinite(tau):
-        raise ModelError(f"the actuator delay must be finite and >= 0, got {tau}")
     A, b, b_xi, c = matrices(p)
-    k = np.asarray(gain, dtype=np.float64).reshape(1, 4)
-    if tau == 0.0:
-        if with_load:
-            return StateSpace(A + b @ k, np.hstack([b, b_xi]), c, [[0.0, 0.0]])
-        return rational_plant(p, gain=gain)
-    return DelayedSystem.delayed_state_feedback(
-        A, b, c, k, float(tau), disturbance=b_xi if with_load else None
+    return state_feedback_plant(
+        A, b, c, gain, delay=float(tau), disturbance=b_xi if with_load else None
     )
 
 

@@ -1,0 +1,81 @@
+"""Plant builders shared by the configuration files and the examples.
+
+:func:`state_feedback_plant` builds a plant whose actuator force ``v = K x + u``
+acts through an (optionally delayed) actuator: ``x' = A x + b v(t - tau)
+[+ b_d w]``, ``y = c x``. With ``tau = 0`` it is the rational
+``G(s) = c (sI - A - b K)^-1 b`` (a transfer function, or a state-space model
+when a load input ``w`` is wanted); with ``tau > 0`` the delay acts inside
+the state feedback, as a physical actuator's does
+(:meth:`aodi.delay.DelayedSystem.delayed_state_feedback`).
+
+>>> G = state_feedback_plant([[0.0]], [1.0], [1.0], [-2.0])   # x' = -2 x + u
+>>> G.den.tolist(), G.num.tolist()
+([1.0, 2.0], [1.0])
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .delay import DelayedSystem
+from .errors import ModelError
+from .models import TransferFunction
+from .statespace import StateSpace
+
+__all__ = ["state_feedback_plant"]
+
+
+def state_feedback_plant(
+    A: ArrayLike,
+    b: ArrayLike,
+    c: ArrayLike,
+    K: ArrayLike,
+    *,
+    delay: float = 0.0,
+    disturbance: ArrayLike | None = None,
+) -> TransferFunction | StateSpace | DelayedSystem:
+    """The plant from ``u`` to ``y`` with the state feedback acting through the actuator.
+
+    Parameters
+    ----------
+    A : array_like
+        ``n x n`` state matrix.
+    b, c, K : array_like
+        Input, output and feedback vectors of length ``n``.
+    delay : float, optional
+        Actuator delay (s), finite and ``>= 0``.
+    disturbance : array_like, optional
+        Input vector of a load disturbance ``w`` (a second plant input).
+
+    Returns
+    -------
+    TransferFunction, StateSpace or DelayedSystem
+        A transfer function (no delay, no load), a state-space model (no delay,
+        with a load) or a delayed system.
+
+    Raises
+    ------
+    ModelError
+        For a delay that is not finite and non-negative, or shapes that do not fit.
+    """
+    if not (isinstance(delay, int | float) and math.isfinite(delay) and delay >= 0):
+        raise ModelError(f"the actuator delay must be finite and >= 0, got {delay!r}")
+    a = np.atleast_2d(np.asarray(A, dtype=np.float64))
+    n = a.shape[0]
+    try:
+        bb = np.asarray(b, dtype=np.float64).reshape(n, 1)
+        cc = np.asarray(c, dtype=np.float64).reshape(1, n)
+        kk = np.asarray(K, dtype=np.float64).reshape(1, n)
+    except ValueError as exc:
+        raise ModelError(f"b, c and K must each have {n} entries, like A's size") from exc
+    if delay > 0:
+        return DelayedSystem.delayed_state_feedback(a, bb, cc, kk, float(delay),
+                                                    disturbance=disturbance)  # fmt: skip
+    closed = a + bb @ kk
+    if disturbance is not None:
+        bd = np.asarray(disturbance, dtype=np.float64).reshape(n, 1)
+        return StateSpace(closed, np.hstack([bb, bd]), cc, [[0.0, 0.0]])
+    return TransferFunction.from_ss(StateSpace(closed, bb, cc, [[0.0]]))
