@@ -34,13 +34,17 @@ def test_identify_json(data_csv, capsys):
     assert out["delay"] == 0.0 and out["fit_percent"] > 99.99 and out["converged"]
 
 
+#: An analysis file whose Gp is identified from the data_csv fixture (2/(s + 0.5)).
+DESIGN_FROM_DATA = (
+    "[plant]\nnum = [2.0]\nden = [1.0, 0.5]\n"
+    "[primary.identify]\ndata = 'data.csv'\norder = [1, 0]\n"
+    "[filter]\neps = 0.1\n[simulation]\nt_final = 3.0\n"
+)
+
+
 def test_design_from_data(data_csv, tmp_path, capsys):
     cfg = tmp_path / "d.toml"
-    cfg.write_text(
-        "[plant]\nnum = [2.0]\nden = [1.0, 0.5]\n"
-        "[primary.identify]\ndata = 'data.csv'\norder = [1, 0]\n"
-        "[filter]\neps = 0.1\n[simulation]\nt_final = 3.0\n"
-    )
+    cfg.write_text(DESIGN_FROM_DATA)
     assert main(["design", str(cfg)]) == 0
     out = capsys.readouterr().out
     assert out.startswith("Gp(s) = ") and "STABLE" in out
@@ -97,11 +101,7 @@ def test_design_fits_once_and_reads_the_data_once(data_csv, tmp_path, capsys, mo
     monkeypatch.setattr(SRIVC, "fit", counting_fit)
     monkeypatch.setattr(config, "read_csv", counting_read)
     cfg = tmp_path / "d.toml"
-    cfg.write_text(
-        "[plant]\nnum = [2.0]\nden = [1.0, 0.5]\n"
-        "[primary.identify]\ndata = 'data.csv'\norder = [1, 0]\n"
-        "[filter]\neps = 0.1\n[simulation]\nt_final = 3.0\n"
-    )
+    cfg.write_text(DESIGN_FROM_DATA)
     assert main(["design", str(cfg)]) == 0
     assert calls == {"fit": 1, "read": 1}
 
