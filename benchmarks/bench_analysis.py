@@ -3,7 +3,7 @@
 Run:  python benchmarks/bench_analysis.py
 
 * Margins of Rohrs' loop: aodi.stability_margins against control.stability_margins.
-* Small-gain peak: aodi.small_gain (grid + Brent refinement) against a dense
+* Small-gain peak: aodi.small_gain (grid + bracketed refinement) against a dense
   linear grid of 2e6 points evaluated with numpy.
 Printed ratios are time(aodi) / time(other); the differences show the work is the same.
 """

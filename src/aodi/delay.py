@@ -188,7 +188,12 @@ class DelayedSystem:
         h_zw, h_zz = hs[:, p:, :m], hs[:, p:, m:]
         e = np.exp(-flat * self.tau)[:, None, None]
         # z_del = e (H_zw w + H_zz z_del)  =>  z_del = (I - e H_zz)^-1 e H_zw w
-        z_del = np.linalg.solve(np.eye(k)[None] - e * h_zz, e * h_zw)
+        lhs = np.eye(k)[None] - e * h_zz
+        z_del: NDArray[np.complexfloating]
+        if k == 1 and np.all(lhs != 0):  # one delayed channel: a division
+            z_del = e * h_zw / lhs
+        else:  # (raises LinAlgError where I - e H_zz is singular)
+            z_del = np.linalg.solve(lhs, e * h_zw)
         out = h_yw + h_yz @ z_del
         return out.reshape(*s_arr.shape, p, m)
 
@@ -201,11 +206,14 @@ class DelayedSystem:
         a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
         n, k = a.shape[0], self.n_delay
         e = np.exp(-z * self.tau)[:, None, None]
-        top = np.concatenate([z[:, None, None] * np.eye(n)[None] - a[None], -e * b_z[None]], axis=2)
-        bottom = np.concatenate(
-            [np.broadcast_to(-c_z, (z.size, k, n)), np.eye(k)[None] - e * d_zz[None]], axis=2
-        )
-        return np.concatenate([top, bottom], axis=1), e
+        out = np.empty((z.size, n + k, n + k), dtype=np.complex128)
+        out[:, :n, :n] = -a
+        diag = np.arange(n)
+        out[:, diag, diag] += z[:, None]
+        out[:, :n, n:] = -e * b_z
+        out[:, n:, :n] = -c_z
+        out[:, n:, n:] = np.eye(k) - e * d_zz
+        return out, e
 
     def characteristic(self, s: ArrayLike) -> ComplexArray:
         """``det [[s I - A, -e B_z], [-C_z, I - e D_zz]]`` with ``e = exp(-s tau)``.
@@ -232,13 +240,16 @@ class DelayedSystem:
         dm[:, :n, :n] = np.eye(n)
         dm[:, :n, n:] = self.tau * e * b_z[None]
         dm[:, n:, n:] = self.tau * e * d_zz[None]
-        out = np.empty(z.size, dtype=np.complex128)
-        for i in range(z.size):
-            try:
-                out[i] = np.trace(np.linalg.solve(m_all[i], dm[i]))
-            except np.linalg.LinAlgError:
-                out[i] = np.inf
-        return out.reshape(np.shape(s))
+        try:  # all points in one batched solve; point by point only if one is singular
+            out = np.trace(np.linalg.solve(m_all, dm), axis1=1, axis2=2)
+        except np.linalg.LinAlgError:
+            out = np.empty(z.size, dtype=np.complex128)
+            for i in range(z.size):
+                try:
+                    out[i] = np.trace(np.linalg.solve(m_all[i], dm[i]))
+                except np.linalg.LinAlgError:
+                    out[i] = np.inf
+        return np.asarray(out, dtype=np.complex128).reshape(np.shape(s))
 
     def corner_frequencies(self) -> NDArray[np.float64]:
         """Moduli and imaginary parts of the modes with the delay set to 0 and to infinity.

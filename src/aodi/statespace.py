@@ -26,6 +26,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from ._resolvent import HessenbergForm
 from .errors import ModelError
 from .limits import check_limit
 
@@ -72,13 +73,14 @@ class StateSpace:
     [-1.0]
     """
 
-    __slots__ = ("A", "B", "C", "D", "delay")
+    __slots__ = ("A", "B", "C", "D", "_hessenberg", "delay")
 
     A: FloatArray
     B: FloatArray
     C: FloatArray
     D: FloatArray
     delay: float
+    _hessenberg: HessenbergForm
 
     def __init__(
         self, A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, *, delay: float = 0.0
@@ -125,17 +127,33 @@ class StateSpace:
         """True if every eigenvalue of ``A`` has a strictly negative real part."""
         return bool(np.all(self.poles().real < 0.0))
 
+    def _form(self) -> HessenbergForm:
+        """The Hessenberg form of ``(A, B, C)``, computed on first use and kept."""
+        try:
+            return self._hessenberg
+        except AttributeError:
+            form = HessenbergForm.of(self.A, self.B, self.C)
+            object.__setattr__(self, "_hessenberg", form)
+            return form
+
     def evaluate(self, s: ArrayLike) -> ComplexArray:
-        """Transfer matrix at complex points *s*; shape ``s.shape + (p, m)``, delay included."""
+        """Transfer matrix at complex points *s*; shape ``s.shape + (p, m)``, delay included.
+
+        Solved at each point in the Hessenberg form of ``A`` (:mod:`aodi._resolvent`);
+        a point where ``s I - A`` is exactly singular goes to
+        :func:`numpy.linalg.solve`, which raises ``LinAlgError`` for it.
+        """
         s_arr = np.asarray(s, dtype=np.complex128)
         flat = s_arr.reshape(-1)
         n = self.n_states
         out = np.broadcast_to(self.D.astype(np.complex128), (flat.size, *self.D.shape)).copy()
         if n:
-            eye = np.eye(n)
-            lhs = flat[:, None, None] * eye[None] - self.A[None]
-            x = np.linalg.solve(lhs, np.broadcast_to(self.B, (flat.size, *self.B.shape)))
-            out += self.C[None] @ x
+            g, bad = self._form().evaluate(flat)
+            if np.any(bad):
+                lhs = flat[bad, None, None] * np.eye(n)[None] - self.A[None]
+                rhs = np.broadcast_to(self.B, (lhs.shape[0], *self.B.shape))
+                g[bad] = self.C[None] @ np.linalg.solve(lhs, rhs)
+            out += g
         if self.delay:
             out *= np.exp(-flat * self.delay)[:, None, None]
         return out.reshape(*s_arr.shape, *self.D.shape)

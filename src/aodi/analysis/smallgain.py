@@ -8,8 +8,9 @@ The supremum is computed by :func:`peak_magnitude`:
 
 1. sample ``|H|`` on a grid that covers every pole and zero, resolves the
    delay and includes each resonance frequency (see :mod:`._grid`);
-2. refine every local maximum of the samples (and the largest ten) with
-   Brent's bounded method on ``log w`` (:func:`scipy.optimize.minimize_scalar`,
+2. refine the largest ten local maxima of the samples (and the largest
+   sample) on ``log w``, each in the bracket of its two neighbours, all at
+   once by Chandrupatla's method (:func:`scipy.optimize.elementwise.find_minimum`,
    ``xatol = 1e-10``); at a smooth maximum the value error is quadratic in the
    abscissa error, so the peak value is accurate to far better than the
    stated relative accuracy of ``1e-6``;
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize_scalar
+from scipy.optimize.elementwise import find_minimum
 
 from .._threads import single_threaded
 from ..controller import AODIDesign
@@ -55,6 +56,8 @@ FloatArray = NDArray[np.float64]
 PEAK_RTOL = 1e-6
 #: How many of the largest local maxima are refined.
 REFINED_MAXIMA = 10
+#: Absolute tolerance of a refined maximum's abscissa, on ``log w`` (plus ``sqrt(eps)`` relative).
+REFINE_XATOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -171,40 +174,66 @@ def peak_magnitude(
         return best
     inner = np.flatnonzero((mag[1:-1] >= mag[:-2]) & (mag[1:-1] >= mag[2:])) + 1
     inner = inner[np.argsort(mag[inner])[::-1][:REFINED_MAXIMA]]
-    top = int(np.argmax(mag))
-    cands = set(inner.tolist()) | {top}
-    logw = np.log(w)
+    cands = np.union1d(inner, [int(np.argmax(mag))])
+    values, where = mag[cands].copy(), w[cands].copy()  # never worse than the samples
+    mid = (cands > 0) & (cands < w.size - 1)
+    if np.any(mid):
+        i = cands[mid]
+        logw = np.log(w)
+        refined = _refine_maxima(response, (logw[i - 1], logw[i], logw[i + 1]))
+        better = np.isfinite(refined[0]) & (refined[0] > values[mid])
+        values[mid] = np.where(better, refined[0], values[mid])
+        where[mid] = np.where(better, refined[1], where[mid])
+    k = int(np.argmax(values))
+    return PeakResult(float(values[k]), float(where[k])) if values[k] > best.peak else best
 
-    def neg(lw: float) -> float:
-        return -float(np.abs(response(np.array([np.exp(lw)])))[0])
 
-    for i in cands:
-        if 0 < i < w.size - 1:
-            res = minimize_scalar(
-                neg,
-                bounds=(logw[i - 1], logw[i + 1]),
-                method="bounded",
-                options={"xatol": 1e-10},
-            )
-            value, where = -float(res.fun), float(np.exp(res.x))
-            if mag[i] > value:  # never worse than the sample itself
-                value, where = float(mag[i]), float(w[i])
-        else:
-            value, where = float(mag[i]), float(w[i])
-        if value > best.peak:
-            best = PeakResult(value, where)
-    return best
+def _refine_maxima(
+    response: Callable[[NDArray[np.float64]], NDArray[np.complex128] | NDArray[np.float64]],
+    bracket: tuple[FloatArray, FloatArray, FloatArray],
+) -> tuple[FloatArray, FloatArray]:
+    """Every local maximum of ``|response|`` in its bracket on ``log w``, all at once.
+
+    Chandrupatla's bracketing minimiser (:func:`scipy.optimize.elementwise.find_minimum`)
+    runs on all brackets together, so each of its iterations is one vectorised
+    call of *response*. Returns the maxima and their frequencies (NaN where a
+    bracket could not be refined: a flat or non-finite one).
+    """
+
+    def neg(lw: FloatArray) -> FloatArray:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            return -np.abs(np.asarray(response(np.exp(lw))))
+
+    with np.errstate(divide="ignore", invalid="ignore"):  # a flat bracket: 0/0 inside scipy
+        res = find_minimum(neg, bracket, tolerances={"xatol": REFINE_XATOL})
+    ok = np.asarray(res.success, dtype=bool)
+    peak = np.where(ok, -np.asarray(res.f_x, dtype=np.float64), np.nan)
+    return peak, np.where(ok, np.exp(np.asarray(res.x, dtype=np.float64)), np.nan)
+
+
+#: Where ``|G Q / Gp|`` is below this, the delay grid of the small-gain curve ends.
+ENVELOPE_LEVEL = 1e-9
+#: How far beyond the last envelope sample above :data:`ENVELOPE_LEVEL` it goes (a factor).
+ENVELOPE_FACTOR = 2.0
 
 
 def _grid_for(design: AODIDesign, G: Plant) -> NDArray[np.float64]:
+    """The small-gain grid: the models' span, and the delay resolved up to the envelope's end.
+
+    Above the top, ``|G Q / Gp| < ENVELOPE_LEVEL``, so the curve
+    ``|Q - (G / Gp) Q|`` is within that level of ``|Q|``, which is
+    delay-free and resolved by the logarithmic grid: the delay cannot move
+    the supremum by more than the level. The envelope is sampled on 2001
+    logarithmic points over the span, so a factor of 2 beyond its last
+    sample above the level puts the top past the true crossing.
+    """
     models: list[Model] = [design.Gp, design.Q, G]
 
     def envelope(w: NDArray[np.float64]) -> NDArray[np.float64]:
-        # beyond where |G Q / Gp| is negligible the delay in G cannot matter
         s = 1j * w
         return np.asarray(np.abs(G.freqresp(w)[..., 0, 0] / design.Gp(s) * design.Q(s)))
 
-    top = rolloff_frequency(envelope, models, level=1e-9)
+    top = rolloff_frequency(envelope, models, level=ENVELOPE_LEVEL, factor=ENVELOPE_FACTOR)
     return frequency_grid(models, delay=G.delay, delay_until=top)
 
 

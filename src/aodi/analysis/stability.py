@@ -530,10 +530,10 @@ def plant_is_stable(G: Plant) -> bool:
 def _delay_channel_gain(sys: DelayedSystem) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
     """``|H_zz(j w)|``: the gain around the delay; where it is negligible the delay is too."""
     p, m = sys.n_outputs, sys.n_inputs
+    h_zz = sys.H.select(range(p, sys.H.n_outputs), range(m, sys.H.n_inputs))
 
     def gain(w: NDArray[np.float64]) -> NDArray[np.float64]:
-        h = sys.H.freqresp(w)[:, p:, m:]
-        return np.asarray(np.max(np.abs(h), axis=(1, 2)), dtype=np.float64)
+        return np.asarray(np.max(np.abs(h_zz.freqresp(w)), axis=(1, 2)), dtype=np.float64)
 
     return gain
 

@@ -71,7 +71,7 @@ def _frequency_claims(res: RohrsResults) -> list[Claim]:
             "A2",
             "|(1 - G Gp^-1) Q (jw)| reaches its maximum, below 1, around w = 10 rad/s.",
             verdict(sg.holds and 5.0 <= sg.omega <= 20.0),
-            f"peak {sg.peak:.6f} at w = {sg.omega:.4f} rad/s (Brent-refined, relative "
+            f"peak {sg.peak:.6f} at w = {sg.omega:.4f} rad/s (refined in its bracket, relative "
             f"accuracy {sg.rtol:g}; 'around 10' read as within a factor 2).",
         ),
         Claim(

@@ -160,7 +160,8 @@ def _method(res: RohrsResults) -> list[str]:
     return [
         "Theorem 2 (small gain): sup_w |(1 - G Gp^-1) Q (jw)| on a logarithmic grid of "
         f"{POINTS_PER_DECADE} points per decade plus every pole and zero frequency, each local "
-        f"maximum refined by Brent's method; relative accuracy {sm.small_gain.rtol:g} or better.",
+        "maximum refined by Chandrupatla's bracketing method; relative accuracy "
+        f"{sm.small_gain.rtol:g} or better.",
         "Theorem 1 (exact verdict): eigenvalues of the unity-feedback loop C G (the loop is "
         "rational), each judged against its own rounding bound, plus the pole of Gp at "
         f"{gp_pole:.4f}, a fixed mode of the observer realisation (13)-(14).",
