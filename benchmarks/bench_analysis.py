@@ -5,6 +5,10 @@ Run:  python benchmarks/bench_analysis.py
 * Margins of Rohrs' loop: aodi.stability_margins against control.stability_margins.
 * Small-gain peak: aodi.small_gain (grid + bracketed refinement) against a dense
   linear grid of 2e6 points evaluated with numpy.
+* Frequency response of the two-cart loop's rational part (11 states, 3 inputs, 4
+  outputs) on 10 000 points: aodi's Hessenberg-form evaluation against python-control's
+  ``frequency_response`` (a solve per point; Laub's method too when slycot is installed).
+* One two-cart campaign sample's verdicts (Theorem 1, small gain, margins), printed.
 Printed ratios are time(aodi) / time(other); the differences show the work is the same.
 """
 
@@ -14,10 +18,13 @@ import control
 import numpy as np
 from _timing import best_of
 
-from aodi.analysis import small_gain, stability_margins
+from aodi.analysis import closed_loop_stability, small_gain, stability_margins
 from aodi.controller import AODIDesign
+from aodi.delay import DelayedSystem
 from aodi.examples.rohrs import plant, primary_model
+from aodi.examples.two_cart import model as carts
 from aodi.loop import ClosedLoop
+from aodi.statespace import StateSpace
 
 
 def main() -> None:
@@ -53,6 +60,53 @@ def main() -> None:
         f"small_gain: aodi {t_sg * 1e3:.1f} ms, dense grid {t_dense * 1e3:.1f} ms, "
         f"ratio {t_sg / t_dense:.2f}"
     )
+
+    two_cart()
+
+
+def _fifty_digits(H: StateSpace, w: float) -> np.ndarray:
+    """``D + C (j w I - A)^-1 B`` in 50-digit arithmetic (mpmath)."""
+    import mpmath
+
+    with mpmath.workdps(50):
+        n, (p, m) = H.n_states, H.D.shape
+        M = mpmath.mpc(0, w) * mpmath.eye(n) - mpmath.matrix(H.A.tolist())
+        X = [mpmath.lu_solve(M, mpmath.matrix(H.B[:, j].tolist())) for j in range(m)]
+        return np.array(
+            [[complex(H.D[i, j] + sum(H.C[i, q] * X[j][q] for q in range(n))) for j in range(m)]
+             for i in range(p)]
+        )  # fmt: skip
+
+
+def two_cart() -> None:
+    """The frequency response and the verdicts of the perturbed two-cart loop."""
+    design = AODIDesign.from_eps(carts.primary_model(), 0.02, order=4)
+    loop = ClosedLoop(design, carts.cart_plant(k2=1.2, b1=0.12))
+    sys = loop.system
+    assert isinstance(sys, DelayedSystem)
+    H = sys.H
+    ref = control.ss(H.A, H.B, H.C, H.D)
+    w = np.logspace(-3, 4, 10_000)
+    t_ours = best_of(lambda: H.freqresp(w))
+    t_ctrl = best_of(lambda: ref.frequency_response(w), repeat=2)
+    print(
+        f"freqresp, {H.n_states} states x 10 000 points: aodi {t_ours * 1e3:.1f} ms, "
+        f"python-control {t_ctrl * 1e3:.0f} ms, ratio {t_ctrl / t_ours:.0f}x"
+    )
+    for x in (1e-3, 1.0, 1e3):  # error against 50 digits, relative to the largest entry
+        exact = _fifty_digits(H, x)
+        scale = np.max(np.abs(exact))
+        e_ours = np.max(np.abs(H.freqresp(np.array([x]))[0] - exact)) / scale
+        their = ref.frequency_response(np.array([x])).frdata[:, :, 0]
+        e_ctrl = np.max(np.abs(their - exact)) / scale
+        print(f"  at {x:g} rad/s: error aodi {e_ours:.1e}, python-control {e_ctrl:.1e}")
+
+    def verdicts() -> None:
+        closed_loop_stability(loop)
+        small_gain(loop)
+        stability_margins(loop)
+
+    print(f"one two-cart campaign sample's verdicts: {best_of(verdicts) * 1e3:.1f} ms")
 
 
 if __name__ == "__main__":

@@ -55,6 +55,54 @@ def test_small_gain_peak_with_exact_delay():
     assert res.peak > 1 and not res.holds
 
 
+def _augmented_response(sys, w):
+    """``y / u`` of a DelayedSystem by one dense solve of its augmented equations at each w.
+
+    ``(s I - A) x - e B_z z = B_w u`` and ``(I - e D_zz) z - C_z x = D_zw u``, ``e = exp(-s
+    tau)``: independent of ``DelayedSystem.evaluate`` and of the Hessenberg form.
+    """
+    H, m, p, k, n = sys.H, sys.n_inputs, sys.n_outputs, sys.n_delay, sys.H.n_states
+    s = 1j * w
+    e = np.exp(-s * sys.tau)[:, None, None]
+    M = np.zeros((w.size, n + k, n + k), dtype=complex)
+    M[:, :n, :n] = s[:, None, None] * np.eye(n) - H.A
+    M[:, :n, n:] = -e * H.B[:, m:]
+    M[:, n:, :n] = -H.C[p:]
+    M[:, n:, n:] = np.eye(k) - e * H.D[p:, m:]
+    rhs = np.concatenate(
+        [np.broadcast_to(H.B[:, :m], (w.size, n, m)), np.broadcast_to(H.D[p:, :m], (w.size, k, m))],
+        axis=1,
+    )
+    xz = np.linalg.solve(M, rhs)
+    y = H.C[:p] @ xz[:, :n] + H.D[:p, :m] + e * (H.D[:p, m:] @ xz[:, n:])
+    return y[:, 0, 0]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_delayed_small_gain_peak_against_a_dense_grid(seed):
+    # Random carts from the campaign's box with a random actuator delay inside the state
+    # feedback, and a random filter: the refined peak against |(1 - G/Gp) Q| on a dense grid
+    # (22 000 points a decade plus a linear grid 2x finer than the analysis' delay grid) that
+    # goes on until |Q| < 1e-10, well past where the analysis' delay grid stops.
+    from aodi.examples.two_cart.model import cart_plant, primary_model
+
+    rng = np.random.default_rng(seed)
+    tau = rng.uniform(0.01, 0.1)
+    G = cart_plant(k1=rng.uniform(0.05, 0.3), k2=rng.uniform(0.4, 1.6),
+                   b1=rng.uniform(0.05, 0.25), b2=rng.uniform(0.05, 0.25), delay=tau)  # fmt: skip
+    eps, N = rng.uniform(0.02, 0.06), int(rng.integers(3, 5))
+    design = AODIDesign.from_eps(primary_model(), eps, order=N)
+    res = small_gain(ClosedLoop(design, G))
+    top = 1e10 ** (1 / N) / eps
+    w = np.union1d(np.logspace(-4, np.log10(top), 200_001), np.arange(0.1, top, np.pi / (32 * tau)))
+    h = np.abs((1 - _augmented_response(G, w) / design.Gp(1j * w)) * design.Q(1j * w))
+    dense = max(
+        float(h.max()), float(abs(1 - _augmented_response(G, np.zeros(1))[0] / design.Gp(0)))
+    )
+    assert res.peak >= dense * (1 - 1e-12)  # the refined supremum is never below a sample
+    assert res.peak <= dense * (1 + 1e-4)  # and the dense grid comes within 1e-4 of it
+
+
 def test_rohrs_small_gain_matches_paper_claim_and_dense_grid(rohrs_design, rohrs_G):
     # Paper, Sec. IV.A: the peak of |(1 - G Gp^-1) Q| is below 1, around w = 10 rad/s.
     res = small_gain(ClosedLoop(rohrs_design, rohrs_G))

@@ -109,3 +109,30 @@ def test_report_renders_in_headless_chromium(tmp_path, capsys):
     )  # fmt: skip
     assert res.returncode == 0 and shot.stat().st_size > 10_000
     assert "Uncaught" not in res.stderr and "ERR_FILE_NOT_FOUND" not in res.stderr
+
+
+def test_campaign_histograms_use_a_log_axis_for_a_heavy_tail_and_mark_the_bound():
+    import numpy as np
+
+    from aodi.report.plotting import plot_histograms
+
+    rng = np.random.default_rng(0)
+    heavy = np.exp(rng.normal(0.0, 3.0, 2000)).tolist()  # spans ~1e10
+    fig = plot_histograms({"small_gain_peak": heavy, "sine": rng.uniform(0, 1, 50).tolist()},
+                          marks={"small_gain_peak": 1.0})  # fmt: skip
+    ax_peak, ax_sine = fig.axes[:2]
+    assert ax_peak.get_xscale() == "log" and ax_sine.get_xscale() == "linear"
+    assert [ln.get_xdata()[0] for ln in ax_peak.lines] == [1.0]
+    assert sum(p.get_height() for p in ax_peak.patches) == 2000  # every sample in a bin
+
+
+def test_campaign_scatter_draws_at_most_max_points():
+    from aodi.report.plotting import plot_stability_scatter
+
+    n = 12_000
+    stable = [i % 3 != 0 for i in range(n)]
+    fig = plot_stability_scatter(range(n), range(n), stable, ("a", "b"), max_points=3000)
+    ax = fig.axes[0]
+    drawn = sum(len(c.get_offsets()) for c in ax.collections)
+    assert drawn == 3000
+    assert ax.get_title() == "the first 3000 of 12000 samples"

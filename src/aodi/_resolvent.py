@@ -11,7 +11,12 @@ of a new ``O(n^3)`` LU factorisation. The elimination uses partial pivoting
 between the two rows that hold each sub-diagonal entry; for a Hessenberg
 matrix this is Gaussian elimination with partial pivoting (LAPACK's ``getrf``
 would pick the same pivots), backward stable with a growth factor at most
-``n``.
+``n``. The accuracy is norm-wise: an entry rolled off far below the largest
+one is accurate relative to the largest (the orthogonal reduction mixes the
+states), as with MATLAB's and SLICOT's implementations of the method. On the
+two-cart loop it is within 1.5e-12 of a 50-digit evaluation at every tested
+frequency, where a dense LU per point is off by 8e-7 at 1e-3 rad/s
+(``tests/test_resolvent.py``, ``benchmarks/bench_analysis.py``).
 
 The loop over points is compiled by numba (``njit``, ``cache=True``). A point
 where a pivot is exactly zero (``s`` an eigenvalue of ``A`` to the last bit)

@@ -72,7 +72,8 @@ def campaign_document(spec: CampaignSpec, s: CampaignSummary, info: RunInfo) -> 
               [[n, f"{c:.3f}"] for n, c in s.influence])  # fmt: skip
     doc.heading("Figures")
     doc.figure("spaghetti.png", "Sine-tracking error of up to 30 stable samples; nominal in black")
-    doc.figure("histograms.png", "Histograms of the metrics")
+    doc.figure("histograms.png", "Histograms of the metrics (dashed: Theorem 2's bound 1 on "
+                                 "the small-gain peak)")  # fmt: skip
     doc.figure("scatter.png", "Stable and unstable samples over the two most influential "
                               "parameters")  # fmt: skip
     return doc
@@ -117,8 +118,10 @@ def write_campaign_report(
         save_figure(plotting.plot_spaghetti(s.sine_runs, s.nominal_sine), folder, "spaghetti",
                     svg=False)  # fmt: skip
         cols = {m: [v for v in _column(table, m) if v is not None] for m in METRICS}
-        save_figure(plotting.plot_histograms({k: v for k, v in cols.items() if v}), folder,
-                    "histograms", svg=False)  # fmt: skip
+        hist = plotting.plot_histograms(
+            {k: v for k, v in cols.items() if v}, marks={"small_gain_peak": 1.0}
+        )
+        save_figure(hist, folder, "histograms", svg=False)
         x, y = [*names, "sample", "sample"][:2]
         fig = plotting.plot_stability_scatter(
             _column(table, x), _column(table, y), _column(table, "stable"), (x, y)

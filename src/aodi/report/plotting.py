@@ -453,13 +453,26 @@ def plot_spaghetti(
     return fig
 
 
-def plot_histograms(columns: Mapping[str, Sequence[float]]) -> Figure:
+#: A metric whose positive values span more than this ratio is histogrammed on a log axis.
+LOG_SPAN = 1e3
+
+
+def plot_histograms(
+    columns: Mapping[str, Sequence[float]], *, marks: Mapping[str, float] | None = None
+) -> Figure:
     """One histogram per metric (the samples that have it).
+
+    A metric whose values are all positive and span more than :data:`LOG_SPAN`
+    (a heavy tail, such as a small-gain peak near a pole) gets logarithmic
+    bins and axis, so that its bulk is not squeezed into one bar.
 
     Parameters
     ----------
     columns : mapping of str to sequence of float
         Metric name and values.
+    marks : mapping of str to float, optional
+        A reference value drawn as a dashed line on a metric's histogram (for
+        example 1 on the small-gain peak: Theorem 2's bound).
 
     Returns
     -------
@@ -473,9 +486,15 @@ def plot_histograms(columns: Mapping[str, Sequence[float]]) -> Figure:
     axes = np.atleast_1d(fig.subplots(nrow, ncol)).ravel()
     for ax, name in zip(axes, names, strict=False):
         vals = np.asarray(columns[name], dtype=float)
+        log = vals.size > 0 and vals.min() > 0 and vals.max() > LOG_SPAN * vals.min()
         if vals.size:
-            ax.hist(vals, bins=30, color="tab:blue", alpha=0.8)
-        ax.set_title(f"{name} ({vals.size})")
+            bins = np.geomspace(vals.min(), vals.max(), 31) if log else 30
+            ax.hist(vals, bins=bins, color="tab:blue", alpha=0.8)
+        if log:
+            ax.set_xscale("log")
+        if marks and name in marks:
+            ax.axvline(marks[name], color="black", linestyle="--", linewidth=1.0)
+        ax.set_title(f"{name} ({vals.size})" + (", log axis" if log else ""))
         ax.grid(True, alpha=0.3)
     for ax in axes[len(names) :]:
         ax.set_visible(False)
@@ -483,7 +502,12 @@ def plot_histograms(columns: Mapping[str, Sequence[float]]) -> Figure:
 
 
 def plot_stability_scatter(
-    x: Sequence[float], y: Sequence[float], stable: Sequence[bool | None], names: tuple[str, str]
+    x: Sequence[float],
+    y: Sequence[float],
+    stable: Sequence[bool | None],
+    names: tuple[str, str],
+    *,
+    max_points: int = 5000,
 ) -> Figure:
     """Stable and unstable samples over two parameters.
 
@@ -495,6 +519,10 @@ def plot_stability_scatter(
         Each sample's verdict (None: no verdict).
     names : (str, str)
         The parameters' names.
+    max_points : int, optional
+        At most this many samples are drawn, the first ones (samples are
+        independent draws, so the first ones are a random subset); the title
+        says how many of how many.
 
     Returns
     -------
@@ -503,9 +531,11 @@ def plot_stability_scatter(
     """
     fig = Figure(figsize=(6.0, 5.0), layout="constrained")
     ax = fig.subplots()
-    xs, ys = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    flags = np.array([s is True for s in stable])
-    none = np.array([s is None for s in stable])
+    total = len(stable)
+    keep = min(total, max_points)
+    xs, ys = np.asarray(x, dtype=float)[:keep], np.asarray(y, dtype=float)[:keep]
+    flags = np.array([s is True for s in stable[:keep]], dtype=bool)
+    none = np.array([s is None for s in stable[:keep]], dtype=bool)
     ax.scatter(xs[flags], ys[flags], s=10, color="tab:blue", label="stable")
     ax.scatter(xs[~flags & ~none], ys[~flags & ~none], s=14, color="tab:red", marker="x",
                label="unstable")  # fmt: skip
@@ -513,6 +543,7 @@ def plot_stability_scatter(
         ax.scatter(xs[none], ys[none], s=14, color="0.5", marker="s", label="no verdict")
     ax.set_xlabel(names[0])
     ax.set_ylabel(names[1])
+    ax.set_title(f"the first {keep} of {total} samples" if keep < total else f"{total} samples")
     ax.legend(loc="best")
     ax.grid(True, alpha=0.3)
     return fig
