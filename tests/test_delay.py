@@ -81,3 +81,18 @@ def test_validation():
     sys = DelayedSystem(H, 1.0)
     with pytest.raises(AttributeError):
         sys.tau = 2.0  # type: ignore[misc]
+
+
+def test_a_delayed_system_and_its_loop_pickle():
+    import pickle
+
+    from aodi.controller import AODIDesign
+    from aodi.examples.two_cart.model import cart_plant, primary_model
+    from aodi.loop import ClosedLoop
+
+    loop = ClosedLoop(AODIDesign.from_eps(primary_model(), 0.02, order=4), cart_plant())
+    w = np.logspace(-2, 2, 7)
+    copy = pickle.loads(pickle.dumps(loop))
+    assert copy.G.tau == loop.G.tau and copy.G.n_delay == loop.G.n_delay
+    np.testing.assert_array_equal(copy.G.freqresp(w), loop.G.freqresp(w))
+    np.testing.assert_array_equal(copy.loop_gain(w), loop.loop_gain(w))

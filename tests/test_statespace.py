@@ -47,3 +47,18 @@ def test_balancing_keeps_the_transfer_function():
     w = np.logspace(-1, 2, 10)
     np.testing.assert_allclose(bal.freqresp(w), sys.freqresp(w), rtol=1e-12)
     assert np.abs(bal.A).max() < np.abs(sys.A).max()
+
+
+def test_a_state_space_pickles_and_stays_immutable():
+    import pickle
+
+    sys = StateSpace([[-1.0, 2.0], [0.0, -3.0]], [[1.0], [1.0]], [[1.0, 0.0]], [[0.5]], delay=0.2)
+    w = np.array([0.0, 1.0, 10.0])
+    before = sys.freqresp(w)  # with its Hessenberg form cached
+    copy = pickle.loads(pickle.dumps(sys))
+    for name in ("A", "B", "C", "D"):
+        np.testing.assert_array_equal(getattr(copy, name), getattr(sys, name))
+    assert copy.delay == 0.2
+    np.testing.assert_array_equal(copy.freqresp(w), before)
+    with pytest.raises(AttributeError):
+        copy.delay = 1.0  # type: ignore[misc]

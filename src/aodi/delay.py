@@ -76,6 +76,10 @@ class DelayedSystem:
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError("DelayedSystem is immutable; build a new one instead")
 
+    def __reduce__(self) -> tuple[object, tuple[object, ...]]:
+        """Pickle through the constructor (so that a model goes to a process or a Dask worker)."""
+        return DelayedSystem, (self.H, self.tau, self.n_delay)
+
     # -- construction -----------------------------------------------------------
     @classmethod
     def from_tf(cls, G: TransferFunction) -> DelayedSystem:

@@ -104,6 +104,10 @@ class StateSpace:
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError("StateSpace is immutable; build a new one instead")
 
+    def __reduce__(self) -> tuple[object, tuple[object, ...]]:
+        """Pickle through the constructor (so that a model goes to a process or a Dask worker)."""
+        return _rebuild, (self.A, self.B, self.C, self.D, self.delay)
+
     @property
     def n_states(self) -> int:
         return int(self.A.shape[0])
@@ -205,6 +209,13 @@ class StateSpace:
             f"StateSpace(states={self.n_states}, inputs={self.n_inputs}, "
             f"outputs={self.n_outputs}, delay={self.delay})"
         )
+
+
+def _rebuild(
+    A: FloatArray, B: FloatArray, C: FloatArray, D: FloatArray, delay: float
+) -> StateSpace:
+    """A StateSpace from its pickled parts (see :meth:`StateSpace.__reduce__`)."""
+    return StateSpace(A, B, C, D, delay=delay)
 
 
 def append(*systems: StateSpace) -> StateSpace:
