@@ -14,9 +14,14 @@ Printed ratios are time(aodi) / time(other); the differences show the work is th
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import control
 import numpy as np
 from _timing import best_of
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from aodi.analysis import closed_loop_stability, small_gain, stability_margins
 from aodi.controller import AODIDesign
@@ -24,7 +29,7 @@ from aodi.delay import DelayedSystem
 from aodi.examples.rohrs import plant, primary_model
 from aodi.examples.two_cart import model as carts
 from aodi.loop import ClosedLoop
-from aodi.statespace import StateSpace
+from precise import mp_transfer
 
 
 def main() -> None:
@@ -64,20 +69,6 @@ def main() -> None:
     two_cart()
 
 
-def _fifty_digits(H: StateSpace, w: float) -> np.ndarray:
-    """``D + C (j w I - A)^-1 B`` in 50-digit arithmetic (mpmath)."""
-    import mpmath
-
-    with mpmath.workdps(50):
-        n, (p, m) = H.n_states, H.D.shape
-        M = mpmath.mpc(0, w) * mpmath.eye(n) - mpmath.matrix(H.A.tolist())
-        X = [mpmath.lu_solve(M, mpmath.matrix(H.B[:, j].tolist())) for j in range(m)]
-        return np.array(
-            [[complex(H.D[i, j] + sum(H.C[i, q] * X[j][q] for q in range(n))) for j in range(m)]
-             for i in range(p)]
-        )  # fmt: skip
-
-
 def two_cart() -> None:
     """The frequency response and the verdicts of the perturbed two-cart loop."""
     design = AODIDesign.from_eps(carts.primary_model(), 0.02, order=4)
@@ -94,7 +85,7 @@ def two_cart() -> None:
         f"python-control {t_ctrl * 1e3:.0f} ms, ratio {t_ctrl / t_ours:.0f}x"
     )
     for x in (1e-3, 1.0, 1e3):  # error against 50 digits, relative to the largest entry
-        exact = _fifty_digits(H, x)
+        exact = mp_transfer(H.A, H.B, H.C, H.D, x)
         scale = np.max(np.abs(exact))
         e_ours = np.max(np.abs(H.freqresp(np.array([x]))[0] - exact)) / scale
         their = ref.frequency_response(np.array([x])).frdata[:, :, 0]

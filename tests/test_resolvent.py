@@ -6,6 +6,7 @@ import pytest
 from aodi._resolvent import HessenbergForm
 from aodi.models import TransferFunction
 from aodi.statespace import StateSpace
+from precise import mp_transfer
 
 
 def _dense(A, B, C, s):
@@ -70,20 +71,6 @@ def test_the_state_space_keeps_its_form_and_stays_immutable():
     np.testing.assert_allclose(first[:, 0, 0], (s + 3) / (s**2 + 2 * s + 5), rtol=1e-13)
 
 
-def _mp_transfer(A, B, C, D, w, digits=50):
-    """``D + C (j w I - A)^-1 B`` in *digits*-digit arithmetic (mpmath), rounded to complex."""
-    import mpmath
-
-    with mpmath.workdps(digits):
-        n = A.shape[0]
-        M = mpmath.mpc(0, w) * mpmath.eye(n) - mpmath.matrix(A.tolist())
-        X = [mpmath.lu_solve(M, mpmath.matrix(B[:, j].tolist())) for j in range(B.shape[1])]
-        p, m = C.shape[0], B.shape[1]
-        entry = [[D[i, j] + sum(C[i, q] * X[j][q] for q in range(n)) for j in range(m)]
-                 for i in range(p)]  # fmt: skip
-        return np.array([[complex(v) for v in row] for row in entry])
-
-
 @pytest.mark.parametrize("w", [1e-3, 0.3, 10.0, 1e3])
 def test_the_two_cart_loop_against_fifty_digits(w):
     # The rational part of the delayed two-cart loop (11 states: carts with their rigid-body
@@ -99,6 +86,6 @@ def test_the_two_cart_loop_against_fifty_digits(w):
 
     design = AODIDesign.from_eps(carts.primary_model(), 0.02, order=4)
     H = ClosedLoop(design, carts.cart_plant(k2=1.2, b1=0.12)).system.H
-    exact = _mp_transfer(H.A, H.B, H.C, H.D, w)
+    exact = mp_transfer(H.A, H.B, H.C, H.D, w)
     got = H.freqresp(np.array([w]))[0]
     assert np.max(np.abs(got - exact)) <= 1e-11 * np.max(np.abs(exact))
