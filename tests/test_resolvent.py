@@ -62,7 +62,7 @@ def test_the_state_space_keeps_its_form_and_stays_immutable():
     sys = TransferFunction([1.0, 3.0], [1.0, 2.0, 5.0]).to_ss()
     w = np.array([0.0, 1.0, 10.0])
     first = sys.freqresp(w)
-    assert sys._form() is sys._form()  # computed once
+    assert sys.hessenberg_form() is sys.hessenberg_form()  # computed once
     np.testing.assert_array_equal(sys.freqresp(w), first)
     with pytest.raises(AttributeError):
         sys._hessenberg = None  # type: ignore[misc]

@@ -41,6 +41,7 @@ import scipy.linalg
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
+from ._characteristic import characteristic_log_derivative, characteristic_values
 from .errors import ModelError
 from .statespace import Canonical, StateSpace, append, close_loop
 from .system import System
@@ -80,7 +81,7 @@ class DelayedSystem:
         positive, or more channels than ``H`` leaves room for.
     """
 
-    __slots__ = ("H", "delays")
+    __slots__ = ("H", "_corners", "delays")
 
     H: StateSpace
     delays: tuple[float, ...]
@@ -331,26 +332,14 @@ class DelayedSystem:
         """
         return self.evaluate(1j * np.asarray(omega, dtype=np.float64))
 
-    def _characteristic_matrix(self, z: ComplexArray) -> tuple[ComplexArray, ComplexArray]:
-        """``M(s) = [[s I - A, -B_z E], [-C_z, I - D_zz E]]`` at the points *z*, and ``E``."""
-        a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
-        n, k = a.shape[0], self.n_delay
-        e = self._factor(z)[:, None, :]  # scales the columns of B_z and D_zz
-        out = np.empty((z.size, n + k, n + k), dtype=np.complex128)
-        out[:, :n, :n] = -a
-        diag = np.arange(n)
-        out[:, diag, diag] += z[:, None]
-        out[:, :n, n:] = -b_z[None] * e
-        out[:, n:, :n] = -c_z
-        out[:, n:, n:] = np.eye(k) - d_zz[None] * e
-        return out, e
-
     def characteristic(self, s: ArrayLike) -> ComplexArray:
         """``det [[s I - A, -B_z E], [-C_z, I - D_zz E]]`` with ``E = diag(e^{-s tau_i})``.
 
         An entire function whose zeros are the modes of the system; for
         ``D_zz = 0`` it is ``det(s I - A - B_z E C_z)``, without channels
-        ``det(s I - A)``.
+        ``det(s I - A)``. Evaluated in compiled code
+        (:func:`aodi._characteristic.characteristic_values`): Gaussian elimination with
+        partial pivoting on the same matrix as :func:`numpy.linalg.det`.
 
         Parameters
         ----------
@@ -363,8 +352,9 @@ class DelayedSystem:
             ``chi(s)``, the shape of *s*.
         """
         z = np.asarray(s, dtype=np.complex128).reshape(-1)
-        m_all, _ = self._characteristic_matrix(z)
-        return np.asarray(np.linalg.det(m_all), dtype=np.complex128).reshape(np.shape(s))
+        a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
+        out = characteristic_values(a, b_z, c_z, d_zz, np.asarray(self.delays), z)
+        return out.reshape(np.shape(s))
 
     def characteristic_log_derivative(self, s: ArrayLike) -> ComplexArray:
         """``chi'(s) / chi(s) = trace(M(s)^-1 M'(s))``, ``M`` the matrix of :meth:`characteristic`.
@@ -385,24 +375,9 @@ class DelayedSystem:
             The shape of *s*.
         """
         z = np.asarray(s, dtype=np.complex128).reshape(-1)
-        m_all, e = self._characteristic_matrix(z)
-        _, _, b_z, _, _, _, _, _, d_zz = self._blocks()
-        n = self.H.n_states
-        te = e * np.asarray(self.delays)[None, None, :]
-        dm = np.zeros_like(m_all)
-        dm[:, :n, :n] = np.eye(n)
-        dm[:, :n, n:] = b_z[None] * te
-        dm[:, n:, n:] = d_zz[None] * te
-        try:  # all points in one batched solve; point by point only if one is singular
-            out = np.trace(np.linalg.solve(m_all, dm), axis1=1, axis2=2)
-        except np.linalg.LinAlgError:
-            out = np.empty(z.size, dtype=np.complex128)
-            for i in range(z.size):
-                try:
-                    out[i] = np.trace(np.linalg.solve(m_all[i], dm[i]))
-                except np.linalg.LinAlgError:
-                    out[i] = np.inf
-        return np.asarray(out, dtype=np.complex128).reshape(np.shape(s))
+        a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
+        out = characteristic_log_derivative(a, b_z, c_z, d_zz, np.asarray(self.delays), z)
+        return out.reshape(np.shape(s))
 
     def shifted(self, sigma: float) -> DelayedSystem:
         """The system at ``s + sigma``: its modes moved left by *sigma*.
@@ -445,13 +420,18 @@ class DelayedSystem:
     def corner_frequencies(self) -> NDArray[np.float64]:
         """Moduli and imaginary parts of the modes with the delays set to 0 and to infinity.
 
-        Used to place frequency grids; not poles of the delayed system.
+        Used to place frequency grids; not poles of the delayed system. Computed on
+        first use and kept.
 
         Returns
         -------
         ndarray
             Positive frequencies (rad/s).
         """
+        try:
+            return self._corners
+        except AttributeError:
+            pass
         a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
         k = self.n_delay
         lam = [np.linalg.eigvals(a)] if a.size else []
@@ -460,7 +440,10 @@ class DelayedSystem:
             lam.append(np.linalg.eigvals(a + b_z @ np.linalg.solve(ik, c_z)))
         roots = np.concatenate(lam) if lam else np.zeros(0)
         vals = np.concatenate([np.abs(roots), np.abs(roots.imag)])
-        return np.asarray(vals[vals > 0], dtype=np.float64)
+        out = np.asarray(vals[vals > 0], dtype=np.float64)
+        out.setflags(write=False)
+        object.__setattr__(self, "_corners", out)
+        return out
 
     # -- explicit approximation ---------------------------------------------------
     def pade(self, order: int) -> StateSpace:

@@ -156,7 +156,7 @@ class TransferFunction:
         degree), or the delay is negative or not finite.
     """
 
-    __slots__ = ("_delay", "_den", "_num")
+    __slots__ = ("_corners", "_delay", "_den", "_num")
 
     def __init__(self, num: ArrayLike, den: ArrayLike, delay: float = 0.0) -> None:
         n = as_coefficients(num, "numerator")
@@ -337,10 +337,17 @@ class TransferFunction:
         return self.evaluate(1j * np.asarray(omega, dtype=np.float64))
 
     def corner_frequencies(self) -> FloatArray:
-        """Moduli and imaginary parts of the poles and zeros, zeros at the origin dropped."""
-        roots = np.concatenate([self.poles(), self.zeros()])
-        vals = np.concatenate([np.abs(roots), np.abs(roots.imag)])
-        return np.asarray(np.sort(vals[(vals > 0) & np.isfinite(vals)]), dtype=np.float64)
+        """Moduli and imaginary parts of the poles and zeros, zeros at the origin dropped
+        (computed on first use and kept: every frequency grid asks for them)."""
+        try:
+            return self._corners
+        except AttributeError:
+            roots = np.concatenate([self.poles(), self.zeros()])
+            vals = np.concatenate([np.abs(roots), np.abs(roots.imag)])
+            out = np.sort(vals[(vals > 0) & np.isfinite(vals)]).astype(np.float64)
+            out.setflags(write=False)
+            object.__setattr__(self, "_corners", out)
+            return out
 
     def canonical(self) -> Canonical:
         """The rational part and delay channels (the System protocol): those of :meth:`to_ss`.

@@ -94,7 +94,7 @@ class StateSpace:
     [-1.0]
     """
 
-    __slots__ = ("A", "B", "C", "D", "_hessenberg", "delay")
+    __slots__ = ("A", "B", "C", "D", "_corners", "_hessenberg", "delay")
 
     A: FloatArray
     B: FloatArray
@@ -152,8 +152,9 @@ class StateSpace:
         """True if every eigenvalue of ``A`` has a strictly negative real part."""
         return bool(np.all(self.poles().real < 0.0))
 
-    def _form(self) -> HessenbergForm:
-        """The Hessenberg form of ``(A, B, C)``, computed on first use and kept."""
+    def hessenberg_form(self) -> HessenbergForm:
+        """The Hessenberg form of ``(A, B, C)`` (:mod:`aodi._resolvent`), computed on first
+        use and kept."""
         try:
             return self._hessenberg
         except AttributeError:
@@ -173,7 +174,7 @@ class StateSpace:
         n = self.n_states
         out = np.broadcast_to(self.D.astype(np.complex128), (flat.size, *self.D.shape)).copy()
         if n:
-            g, bad = self._form().evaluate(flat)
+            g, bad = self.hessenberg_form().evaluate(flat)
             if np.any(bad):
                 lhs = flat[bad, None, None] * np.eye(n)[None] - self.A[None]
                 rhs = np.broadcast_to(self.B, (lhs.shape[0], *self.B.shape))
@@ -225,10 +226,17 @@ class StateSpace:
         return Canonical(H, (self.delay,) * m)
 
     def corner_frequencies(self) -> FloatArray:
-        """Moduli and imaginary parts of the poles (the System protocol's grid hint)."""
-        p = self.poles()
-        vals = np.concatenate([np.abs(p), np.abs(p.imag)])
-        return np.asarray(np.sort(vals[(vals > 0) & np.isfinite(vals)]), dtype=np.float64)
+        """Moduli and imaginary parts of the poles (the System protocol's grid hint),
+        computed on first use and kept."""
+        try:
+            return self._corners
+        except AttributeError:
+            p = self.poles()
+            vals = np.concatenate([np.abs(p), np.abs(p.imag)])
+            out = np.sort(vals[(vals > 0) & np.isfinite(vals)]).astype(np.float64)
+            out.setflags(write=False)
+            object.__setattr__(self, "_corners", out)
+            return out
 
     def balanced(self) -> StateSpace:
         """A diagonally rescaled copy with better-conditioned matrices.

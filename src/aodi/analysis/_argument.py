@@ -285,10 +285,8 @@ def _contour(
             "on or within rounding of the line, or a characteristic function that rounding "
             "dominates)",
         )  # fmt: skip
-        w = np.concatenate([w, mids])
-        order = np.argsort(w)
-        w = w[order]
-        values = np.concatenate([values, phi(mids)])[order]
+        w = np.insert(w, bad + 1, mids)  # each midpoint between its two ends: still sorted
+        values = np.insert(values, bad + 1, phi(mids))
     else:
         raise NumericalError(
             "argument principle: the phase of the characteristic function could not be "
