@@ -20,7 +20,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["characteristic_log_derivative", "characteristic_values"]
+__all__ = ["characteristic_log_derivative", "characteristic_values", "newton_roots"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -113,6 +113,58 @@ def _characteristic_points(
 
 
 @numba.njit(cache=True, nogil=True)
+def _log_derivative_at(
+    mat: ComplexArray,
+    e: ComplexArray,
+    pivots: NDArray[np.int64],
+    y: ComplexArray,
+    a: FloatArray,
+    b_z: FloatArray,
+    c_z: FloatArray,
+    d_zz: FloatArray,
+    taus: FloatArray,
+    z: complex,
+) -> complex:  # pragma: no cover - compiled
+    """``trace(M^-1 M')`` at *z* (``chi'/chi``), ``M' = [[I, b_z T E], [0, d_zz T E]]``,
+    ``T = diag(taus)``; ``inf`` where ``M`` is singular. The other arguments are work
+    space."""
+    n, k = b_z.shape
+    size = n + k
+    _fill_characteristic(mat, e, a, b_z, c_z, d_zz, taus, z)
+    if _dense_lu(mat, pivots) == 0:
+        return complex(np.inf)
+    acc = 0j
+    for col in range(size):  # column col of M', then (M^-1 M')[col, col]
+        for i in range(size):
+            y[i] = 0.0
+        if col < n:
+            y[col] = 1.0
+        else:
+            j = col - n
+            te = taus[j] * e[j]
+            for i in range(n):
+                y[i] = b_z[i, j] * te
+            for i in range(k):
+                y[n + i] = d_zz[i, j] * te
+        for i in range(size):  # P, then L (unit lower)
+            p = pivots[i]
+            if p != i:
+                y[i], y[p] = y[p], y[i]
+        for i in range(size):
+            v = y[i]
+            for q in range(i):
+                v -= mat[i, q] * y[q]
+            y[i] = v
+        for i in range(size - 1, col - 1, -1):  # U, as far up as row col
+            v = y[i]
+            for q in range(i + 1, size):
+                v -= mat[i, q] * y[q]
+            y[i] = v / mat[i, i]
+        acc += y[col]
+    return acc
+
+
+@numba.njit(cache=True, nogil=True)
 def _log_derivative_points(
     a: FloatArray,
     b_z: FloatArray,
@@ -121,50 +173,79 @@ def _log_derivative_points(
     taus: FloatArray,
     s: ComplexArray,
     out: ComplexArray,
-) -> None:  # pragma: no cover - compiled; covered through characteristic_values
-    """``out[k] = trace(M^-1 M')`` (``chi'/chi``) with ``M`` of :func:`_characteristic_points`
-    and ``M' = [[I, b_z T E], [0, d_zz T E]]``, ``T = diag(taus)``; ``inf`` where ``M`` is
-    singular."""
+) -> None:  # pragma: no cover - compiled; covered through characteristic_log_derivative
+    """``out[k] = chi'(s[k]) / chi(s[k])`` (:func:`_log_derivative_at`)."""
     n, k = b_z.shape
-    size = n + k
-    mat = np.empty((size, size), dtype=np.complex128)
+    mat = np.empty((n + k, n + k), dtype=np.complex128)
     e = np.empty(k, dtype=np.complex128)
-    pivots = np.empty(size, dtype=np.int64)
-    y = np.empty(size, dtype=np.complex128)
+    pivots = np.empty(n + k, dtype=np.int64)
+    y = np.empty(n + k, dtype=np.complex128)
     for idx in range(s.size):
-        _fill_characteristic(mat, e, a, b_z, c_z, d_zz, taus, s[idx])
-        if _dense_lu(mat, pivots) == 0:
-            out[idx] = np.inf
-            continue
-        acc = 0j
-        for col in range(size):  # column col of M', then (M^-1 M')[col, col]
-            for i in range(size):
-                y[i] = 0.0
-            if col < n:
-                y[col] = 1.0
-            else:
-                j = col - n
-                te = taus[j] * e[j]
-                for i in range(n):
-                    y[i] = b_z[i, j] * te
-                for i in range(k):
-                    y[n + i] = d_zz[i, j] * te
-            for i in range(size):  # P, then L (unit lower)
-                p = pivots[i]
-                if p != i:
-                    y[i], y[p] = y[p], y[i]
-            for i in range(size):
-                v = y[i]
-                for q in range(i):
-                    v -= mat[i, q] * y[q]
-                y[i] = v
-            for i in range(size - 1, col - 1, -1):  # U, as far up as row col
-                v = y[i]
-                for q in range(i + 1, size):
-                    v -= mat[i, q] * y[q]
-                y[i] = v / mat[i, i]
-            acc += y[col]
-        out[idx] = acc
+        out[idx] = _log_derivative_at(mat, e, pivots, y, a, b_z, c_z, d_zz, taus, s[idx])
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton_points(
+    a: FloatArray,
+    b_z: FloatArray,
+    c_z: FloatArray,
+    d_zz: FloatArray,
+    taus: FloatArray,
+    starts: ComplexArray,
+    max_iter: int,
+    tol: float,
+    stall_tol: float,
+    stall_steps: int,
+    roots: ComplexArray,
+    errors: FloatArray,
+) -> NDArray[np.bool_]:  # pragma: no cover - compiled; covered through newton_roots
+    """Newton's method on ``chi`` from each start (see :func:`newton_roots`); True where it
+    converged, the root and its error in *roots* and *errors*."""
+    n, k = b_z.shape
+    mat = np.empty((n + k, n + k), dtype=np.complex128)
+    e = np.empty(k, dtype=np.complex128)
+    pivots = np.empty(n + k, dtype=np.int64)
+    y = np.empty(n + k, dtype=np.complex128)
+    recent = np.empty(max(stall_steps, 1))
+    ok = np.zeros(starts.size, dtype=np.bool_)
+    for idx in range(starts.size):
+        z = starts[idx]
+        steps = 0
+        for _ in range(max_iter):
+            d = _log_derivative_at(mat, e, pivots, y, a, b_z, c_z, d_zz, taus, z)
+            if not (np.isfinite(d.real) and np.isfinite(d.imag)) or d == 0:
+                if np.isinf(d.real) or np.isinf(d.imag):  # chi vanishes exactly at z
+                    roots[idx], errors[idx], ok[idx] = z, 0.0, True
+                break
+            step = 1.0 / d
+            z = z - step
+            size = abs(step)
+            for q in range(stall_steps - 1):  # the last stall_steps step sizes, oldest first
+                recent[q] = recent[q + 1]
+            recent[stall_steps - 1] = size
+            steps += 1
+            scale = max(1.0, abs(z))
+            stalled = False
+            if steps >= stall_steps:
+                largest = 0.0
+                for q in range(stall_steps):
+                    largest = max(largest, recent[q])
+                stalled = (
+                    largest <= stall_tol * scale and recent[stall_steps - 1] >= 0.5 * recent[0]
+                )
+            if not (np.isfinite(z.real) and np.isfinite(z.imag)):
+                break
+            if size / scale <= tol or stalled:
+                if stalled:
+                    largest = 0.0
+                    for q in range(stall_steps):
+                        largest = max(largest, recent[q])
+                    errors[idx] = largest
+                else:
+                    errors[idx] = size
+                roots[idx], ok[idx] = z, True
+                break
+    return ok
 
 
 def characteristic_values(
@@ -207,6 +288,20 @@ def characteristic_log_derivative(
     vanishes), with ``chi = det M`` and the arguments of :func:`characteristic_values`,
     ``M' = [[I, B_z T E], [0, D_zz T E]]``, ``T = diag(taus)``, from one factorisation.
 
+    Parameters
+    ----------
+    a, b_z, c_z, d_zz : ndarray
+        The blocks of :func:`characteristic_values`.
+    taus : ndarray
+        The channels' delays.
+    s : ndarray
+        Complex points, one-dimensional.
+
+    Returns
+    -------
+    ndarray
+        ``chi'(s) / chi(s)``.
+
     Examples
     --------
     >>> a, b, c = np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]])
@@ -217,6 +312,58 @@ def characteristic_log_derivative(
     True
     """
     return _on_points(_log_derivative_points, a, b_z, c_z, d_zz, taus, s)
+
+
+def newton_roots(
+    a: FloatArray, b_z: FloatArray, c_z: FloatArray, d_zz: FloatArray, taus: FloatArray,
+    starts: ComplexArray, *, max_iter: int, tol: float, stall_tol: float, stall_steps: int,
+) -> tuple[ComplexArray, FloatArray, NDArray[np.bool_]]:  # fmt: skip
+    """Newton's method on ``chi`` (the arguments of :func:`characteristic_values`) from each
+    start, in compiled code.
+
+    An iterate ``z - 1/(chi'/chi)(z)`` converges when its step falls below *tol* relative to
+    ``max(1, |z|)``, or, for an ill-conditioned root (where rounding keeps the steps from
+    shrinking that far), when its last *stall_steps* steps are all below *stall_tol*
+    (relative) and no longer shrink by half: the largest of them is then its error. Where
+    ``chi`` vanishes exactly, the iterate is a root with error 0.
+
+    Parameters
+    ----------
+    a, b_z, c_z, d_zz : ndarray
+        The blocks of :func:`characteristic_values`.
+    taus : ndarray
+        The channels' delays.
+    starts : ndarray
+        Where the iterations start.
+    max_iter : int
+        Steps allowed per start.
+    tol, stall_tol : float
+        The relative step sizes of convergence and of a stalled iteration.
+    stall_steps : int
+        How many steps a stall looks back.
+
+    Returns
+    -------
+    roots, errors : ndarray
+        Per start; set where *converged*.
+    converged : ndarray of bool
+        True where the iteration converged within *max_iter* steps.
+
+    Examples
+    --------
+    >>> a, b, c = np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]])
+    >>> r, err, ok = newton_roots(a, b, c, np.zeros((1, 1)), np.ones(1), np.array([0.3 + 0j]),
+    ...                           max_iter=60, tol=1e-12, stall_tol=1e-7, stall_steps=4)
+    >>> ok.tolist(), bool(abs(r[0]) < 1e-12)        # s + 1 - exp(-s) = 0 at s = 0
+    ([True], True)
+    """
+    pts = np.ascontiguousarray(starts, dtype=np.complex128).reshape(-1)
+    roots = np.zeros(pts.size, dtype=np.complex128)
+    errors = np.zeros(pts.size)
+    arrays = [np.ascontiguousarray(x, dtype=np.float64) for x in (a, b_z, c_z, d_zz, taus)]
+    ok = _newton_points(*arrays, pts, int(max_iter), float(tol), float(stall_tol),
+                        int(stall_steps), roots, errors)  # fmt: skip
+    return roots, errors, ok
 
 
 def _on_points(

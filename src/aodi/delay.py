@@ -34,6 +34,7 @@ True
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -41,7 +42,7 @@ import scipy.linalg
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from ._characteristic import characteristic_log_derivative, characteristic_values
+from ._characteristic import characteristic_log_derivative, characteristic_values, newton_roots
 from .errors import ModelError
 from .statespace import Canonical, StateSpace, append, close_loop
 from .system import System
@@ -379,6 +380,36 @@ class DelayedSystem:
         out = characteristic_log_derivative(a, b_z, c_z, d_zz, np.asarray(self.delays), z)
         return out.reshape(np.shape(s))
 
+    def newton_roots(
+        self, starts: ArrayLike, *, max_iter: int, tol: float, stall_tol: float, stall_steps: int
+    ) -> tuple[ComplexArray, FloatArray, NDArray[np.bool_]]:
+        """Newton's method on :meth:`characteristic` from each start, in compiled code
+        (:func:`aodi._characteristic.newton_roots`, which states the stopping rules).
+
+        Parameters
+        ----------
+        starts : array_like
+            Where the iterations start.
+        max_iter : int
+            Steps allowed per start.
+        tol, stall_tol : float
+            The relative step sizes of convergence and of a stalled iteration.
+        stall_steps : int
+            How many steps a stall looks back.
+
+        Returns
+        -------
+        roots, errors : ndarray
+            Per start; meaningful where *converged*.
+        converged : ndarray of bool
+            Where the iteration converged.
+        """
+        a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
+        return newton_roots(
+            a, b_z, c_z, d_zz, np.asarray(self.delays), np.asarray(starts, dtype=np.complex128),
+            max_iter=max_iter, tol=tol, stall_tol=stall_tol, stall_steps=stall_steps,
+        )  # fmt: skip
+
     def shifted(self, sigma: float) -> DelayedSystem:
         """The system at ``s + sigma``: its modes moved left by *sigma*.
 
@@ -478,6 +509,43 @@ class DelayedSystem:
         sel[:, :p] = np.eye(p)
         return close_loop(blocks, M=M, N=N, outputs=sel).balanced()
 
+    def pade_modes(self, order: int) -> ComplexArray:
+        """The eigenvalues of :meth:`pade` (*order*), from its state matrix formed directly.
+
+        The same modes as ``pade(order).poles()`` without building the realisation: each
+        channel's approximant ``(A_p, B_p, C_p, D_p)`` closes ``z = C_z x + D_zz z_del``,
+        ``z_del = C_p x_p + D_p z`` in one solve (LAPACK's ``geev`` balances the matrix).
+
+        Parameters
+        ----------
+        order : int
+            The approximant's order.
+
+        Returns
+        -------
+        ndarray
+            The modes of the rational approximation (starts for Newton's method on the
+            exact characteristic function, :mod:`aodi.analysis._modes`).
+        """
+        if self.is_rational:
+            return self.H.poles()
+        a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
+        parts = [_pade_parts(int(order)) for _ in self.delays]
+        k, r = self.n_delay, int(order)
+        inv_tau = 1.0 / np.asarray(self.delays)
+        ap = scipy.linalg.block_diag(*(p[0] * t for p, t in zip(parts, inv_tau, strict=True)))
+        bp = scipy.linalg.block_diag(*(p[1] * t for p, t in zip(parts, inv_tau, strict=True)))
+        cp = scipy.linalg.block_diag(*(p[2] for p in parts))
+        dp = np.diag([float(p[3][0, 0]) for p in parts])
+        n = a.shape[0]
+        # z = K_x x + K_p x_p, (I - D_zz D_p) z = C_z x + D_zz C_p x_p
+        kxp = np.linalg.solve(np.eye(k) - d_zz @ dp, np.hstack([c_z, d_zz @ cp]))
+        kx, kp = kxp[:, :n], kxp[:, n:]
+        top = np.hstack([a + b_z @ dp @ kx, b_z @ (cp + dp @ kp)])
+        bottom = np.hstack([bp @ kx, ap + bp @ kp])
+        assert top.shape[1] == n + k * r
+        return np.asarray(np.linalg.eigvals(np.vstack([top, bottom])), dtype=np.complex128)
+
     def __repr__(self) -> str:
         return (
             f"DelayedSystem(states={self.H.n_states}, inputs={self.n_inputs}, "
@@ -494,6 +562,14 @@ class DelayedSystem:
     def __json__(self) -> dict[str, object]:
         """The JSON form (:mod:`aodi.report.serialize`): the rational part and the delays."""
         return {"H": self.H, "delays": self.delays}
+
+
+@functools.lru_cache(maxsize=32)
+def _pade_parts(order: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``(A, B, C, D)`` of the balanced Pade approximant of ``e^(-s)`` (:func:`_pade_ss`),
+    kept: a delay ``tau`` scales ``A`` and ``B`` by ``1 / tau``."""
+    sys = _pade_ss(1.0, order)
+    return sys.A, sys.B, sys.C, sys.D
 
 
 def _pade_ss(tau: float, order: int) -> StateSpace:

@@ -93,39 +93,15 @@ def _newton(
     or, for an ill-conditioned root (two roots close together, where rounding
     keeps the steps from shrinking that far), when its steps have stopped
     shrinking below :data:`NEWTON_STALL_TOL`: the largest of its last
-    :data:`NEWTON_STALL_STEPS` steps is then its error.
+    :data:`NEWTON_STALL_STEPS` steps is then its error. The iterations run in compiled
+    code (:meth:`aodi.delay.DelayedSystem.newton_roots`).
     """
-    s = np.asarray(starts, dtype=np.complex128).copy()
-    out: list[tuple[complex, float] | None] = [None] * s.size
-    active = np.ones(s.size, dtype=bool)
-    history: list[list[float]] = [[] for _ in range(s.size)]
-    for _ in range(max_iter):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        with np.errstate(all="ignore"):
-            ld = np.asarray(sys.characteristic_log_derivative(s[idx]), dtype=np.complex128)
-        for i, d in zip(idx, ld, strict=True):
-            if not np.isfinite(d) or d == 0:  # chi vanishes exactly at s, or no direction
-                out[i] = (complex(s[i]), 0.0) if np.isinf(d) else None
-                active[i] = False
-                continue
-            step = 1.0 / d
-            s[i] -= step
-            size = float(abs(step)) / max(1.0, float(abs(s[i])))
-            history[i].append(float(abs(step)))
-            recent = history[i][-NEWTON_STALL_STEPS:]
-            stalled = (
-                len(recent) == NEWTON_STALL_STEPS
-                and max(recent) <= NEWTON_STALL_TOL * max(1.0, float(abs(s[i])))
-                and recent[-1] >= 0.5 * recent[0]
-            )
-            if not np.isfinite(s[i]):
-                active[i] = False
-            elif size <= NEWTON_TOL or stalled:
-                out[i] = (complex(s[i]), max(recent) if stalled else float(abs(step)))
-                active[i] = False
-    return out
+    roots, errors, ok = sys.newton_roots(
+        starts, max_iter=max_iter, tol=NEWTON_TOL, stall_tol=NEWTON_STALL_TOL,
+        stall_steps=NEWTON_STALL_STEPS,
+    )  # fmt: skip
+    return [(complex(r), float(e)) if good else None
+            for r, e, good in zip(roots, errors, ok, strict=True)]  # fmt: skip
 
 
 def delayed_modes(sys: DelayedSystem, *, starts: int = NEWTON_STARTS) -> DelayedModes:
@@ -156,7 +132,7 @@ def delayed_modes(sys: DelayedSystem, *, starts: int = NEWTON_STARTS) -> Delayed
 
 def _pade_starts(sys: DelayedSystem, order: int, count: int) -> NDArray[np.complex128]:
     """The *count* rightmost eigenvalues (upper half-plane) of a Pade model of *order*."""
-    approx = sys.pade(order).poles()
+    approx = sys.pade_modes(order)
     approx = approx[approx.imag >= 0]
     return np.asarray(approx[np.argsort(-approx.real)[:count]], dtype=np.complex128)
 
