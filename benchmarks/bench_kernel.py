@@ -11,7 +11,9 @@ Prints one table (times are the best of several runs, in this process):
    in its favour). The outputs are compared (they differ by the Pade error).
    The compiled floor is aodi's recursion alone on its prepared matrices.
 2. Rohrs' loop, delay-free, 20 s at 1 ms, against ``control.forced_response``
-   and ``scipy.signal.lsim`` on aodi's state-space form of the same loop.
+   and ``scipy.signal.lsim`` on aodi's state-space form of the same loop: aodi on its
+   pre-built loop, then from the models (``G``, ``Gp``, ``eps``: design, loop and
+   realisation built inside the timing) against python-control's pre-built loop.
 3. Certification of the delayed two-cart loop (Theorem 1, Theorem 2, margins,
    Theorem 3's L1 bound) against the same with the former delayed L1 routine
    (``_legacy.py``: per-step numpy loop, restarted at every doubling, rerun at dt/2).
@@ -101,6 +103,14 @@ def rohrs_loop() -> None:
     t_scipy = best_of(lambda: scipy.signal.lsim(sys_y, r, t, interp=True))
     _row("Rohrs, 20 s at 1 ms", t_ours, t_ctrl, "python-control")
     _row("", t_ours, t_scipy, "scipy.signal.lsim")
+
+    def from_models() -> object:  # new plant and Gp objects: nothing cached on them
+        G, Gp = (
+            TransferFunction(m.num, m.den, m.delay) for m in (rohrs.plant(), rohrs.primary_model())
+        )
+        return simulate(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), G), t, r)
+
+    _row("Rohrs from (G, Gp, eps), loop built", best_of(from_models), t_ctrl, "python-control")
 
 
 def certification() -> None:

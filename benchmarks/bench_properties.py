@@ -11,17 +11,18 @@ decades; see tests/random_loops.py):
 * the verdict unchanged with G and Gp times 1e3 and with time scaled by 10.
 
 It prints the counts, every disagreement with its seed, and the time per verdict
-against python-control's pole computation on the same loops (ratio aodi / python-control;
-aodi's verdict also decides delayed loops exactly, python-control only approximates them).
+against python-control's pole computation on the same loops, delay-free and delayed
+apart (ratio aodi / python-control, both from the models, the faster of three runs; aodi's
+verdict decides delayed loops exactly, python-control only approximates them).
 """
 
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import best_of
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
@@ -41,18 +42,19 @@ def python_control_max_real(case) -> float:
 
 
 def main(n_seeds: int) -> None:
-    t_ours = t_ref = 0.0
+    times = {"delay-free": [0.0, 0.0], "delayed": [0.0, 0.0]}  # aodi, python-control
     counts = {"cases": 0, "delayed": 0, "stable": 0, "small_gain_proofs": 0}
     problems: list[str] = []
     for seed in range(n_seeds):
         case = random_case(seed)
-        loop = ClosedLoop(case.design, case.G)
-        t0 = time.perf_counter()
-        v = closed_loop_stability(loop)
-        t1 = time.perf_counter()
+        # both timed from the models (loop construction included, as python-control's
+        # interconnection is), the faster of three runs each
+        v = closed_loop_stability(ClosedLoop(case.design, case.G))
         ref = python_control_max_real(case)
-        t2 = time.perf_counter()
-        t_ours, t_ref = t_ours + (t1 - t0), t_ref + (t2 - t1)
+        kind = times["delayed" if case.delay else "delay-free"]
+        kind[0] += best_of(lambda c=case: closed_loop_stability(ClosedLoop(c.design, c.G)), 3)
+        kind[1] += best_of(lambda c=case: python_control_max_real(c), 3)
+        loop = ClosedLoop(case.design, case.G)
         counts["cases"] += 1
         counts["delayed"] += bool(case.delay)
         counts["stable"] += v.stable
@@ -77,11 +79,13 @@ def main(n_seeds: int) -> None:
     for k, val in counts.items():
         print(f"| {k} | {val} |")
     print(f"| disagreements and changes | {len(problems)} |")
-    print(f"| aodi verdict, mean time | {1e3 * t_ours / n_seeds:.2f} ms |")
-    print(
-        f"| python-control poles (Pade-{PADE_ORDER}), mean time | {1e3 * t_ref / n_seeds:.2f} ms |"
-    )
-    print(f"| ratio aodi / python-control | {t_ours / t_ref:.2f} |")
+    for name, (ours, theirs) in times.items():
+        n = counts["delayed"] if name == "delayed" else counts["cases"] - counts["delayed"]
+        if n:
+            print(f"| {name}: aodi exact verdict, mean | {1e3 * ours / n:.2f} ms |")
+            print(f"| {name}: python-control Pade-{PADE_ORDER} poles, mean | "
+                  f"{1e3 * theirs / n:.2f} ms |")  # fmt: skip
+            print(f"| {name}: ratio aodi / python-control | {ours / theirs:.2f} |")
     for p in problems:
         print(p)
 

@@ -123,3 +123,19 @@ def test_a_delayed_system_and_its_loop_pickle():
     assert copy.G.delays == loop.G.delays
     np.testing.assert_array_equal(copy.G.freqresp(w), loop.G.freqresp(w))
     np.testing.assert_array_equal(copy.loop_gain(w), loop.loop_gain(w))
+
+
+@pytest.mark.parametrize("order", [4, 8])
+def test_pade_modes_are_the_poles_of_the_pade_realisation(order):
+    # pade_modes forms the approximation's state matrix directly; the independent check is
+    # the eigenvalues of the balanced interconnection pade() builds (the same modes, both
+    # well conditioned here: distinct poles, two channels, one of them neutral-free D_zz)
+    from aodi.delay import connect, stack
+    from aodi.models import TransferFunction
+
+    G = TransferFunction([1.0, 2.0], [1.0, 3.0, 2.5], delay=0.3)
+    K = TransferFunction([4.0], [1.0, 5.0], delay=0.1)
+    loop = connect(stack(K, G), M=[[0.0, -1.0], [1.0, 0.0]], N=[[1.0], [0.0]])
+    got = np.sort_complex(loop.pade_modes(order))
+    ref = np.sort_complex(loop.pade(order).poles())
+    np.testing.assert_allclose(got, ref, rtol=1e-9)

@@ -130,3 +130,15 @@ def test_a_users_own_controller_from_python_control():
     pm = np.pi + np.arctan(2 * wc) - np.pi / 2 - np.arctan(wc) - 0.2 * wc
     assert v.stable and m.gain_crossover == pytest.approx(wc, rel=1e-10)
     assert m.delay_margin == pytest.approx(pm / wc, rel=1e-9)
+
+
+def test_is_rational_reads_the_parts_without_realising_the_loop():
+    from aodi.controller import AODIDesign
+
+    Gp = TransferFunction([1.0], [1.0, 1.0])
+    design = AODIDesign.from_eps(Gp, 0.1)
+    for G in (TransferFunction([2.0], [1.0, 3.0]), TransferFunction([2.0], [1.0, 3.0], delay=0.2)):
+        loop = ClosedLoop(design, G)
+        assert loop.is_rational == (G.delay == 0)
+        assert "system" not in loop.__dict__  # not realised by the question
+        assert loop.is_rational == loop.system.is_rational

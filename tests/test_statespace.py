@@ -77,3 +77,15 @@ def test_close_loop_refuses_a_delay_and_connect_keeps_it():
     expected = np.exp(-0.3 * s) / (s + 1 + np.exp(-0.3 * s))
     np.testing.assert_allclose(loop.evaluate(s)[:, 0, 0], expected, rtol=1e-12)
     assert loop.delays == (0.3,)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_block_diagonal_is_scipys(seed):
+    # the independent check: scipy.linalg.block_diag, with empty blocks among the others
+    import scipy.linalg
+
+    from aodi.statespace import block_diagonal
+
+    rng = np.random.default_rng(seed)
+    blocks = [rng.normal(size=(int(rng.integers(0, 4)), int(rng.integers(0, 4)))) for _ in range(4)]
+    np.testing.assert_array_equal(block_diagonal(*blocks), scipy.linalg.block_diag(*blocks))

@@ -361,7 +361,7 @@ def newton_roots(
     roots = np.zeros(pts.size, dtype=np.complex128)
     errors = np.zeros(pts.size)
     arrays = [np.ascontiguousarray(x, dtype=np.float64) for x in (a, b_z, c_z, d_zz, taus)]
-    ok = _newton_points(*arrays, pts, int(max_iter), float(tol), float(stall_tol),
+    ok = _newton_points(*arrays, pts, int(max_iter), float(tol), float(stall_tol),  # type: ignore[call-arg, arg-type]
                         int(stall_steps), roots, errors)  # fmt: skip
     return roots, errors, ok
 

@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._characteristic import characteristic_log_derivative, characteristic_values, newton_roots
 from .errors import ModelError
-from .statespace import Canonical, StateSpace, append, close_loop
+from .statespace import Canonical, StateSpace, append, block_diagonal, close_loop
 from .system import System
 
 __all__ = ["DelayedSystem", "connect", "stack"]
@@ -86,6 +86,7 @@ class DelayedSystem:
 
     H: StateSpace
     delays: tuple[float, ...]
+    _corners: FloatArray
 
     def __init__(self, H: StateSpace, delays: float | Sequence[float] = ()) -> None:
         if not isinstance(H, StateSpace):
@@ -533,9 +534,9 @@ class DelayedSystem:
         parts = [_pade_parts(int(order)) for _ in self.delays]
         k, r = self.n_delay, int(order)
         inv_tau = 1.0 / np.asarray(self.delays)
-        ap = scipy.linalg.block_diag(*(p[0] * t for p, t in zip(parts, inv_tau, strict=True)))
-        bp = scipy.linalg.block_diag(*(p[1] * t for p, t in zip(parts, inv_tau, strict=True)))
-        cp = scipy.linalg.block_diag(*(p[2] for p in parts))
+        ap = block_diagonal(*(p[0] * t for p, t in zip(parts, inv_tau, strict=True)))
+        bp = block_diagonal(*(p[1] * t for p, t in zip(parts, inv_tau, strict=True)))
+        cp = block_diagonal(*(p[2] for p in parts))
         dp = np.diag([float(p[3][0, 0]) for p in parts])
         n = a.shape[0]
         # z = K_x x + K_p x_p, (I - D_zz D_p) z = C_z x + D_zz C_p x_p
@@ -661,9 +662,9 @@ def connect(
     ff = np.zeros((sel.shape[0], w)) if feedthrough is None else np.asarray(feedthrough, float)
     H = close_loop(
         f.H,
-        M=scipy.linalg.block_diag(m_mat, np.zeros((k, k))),
-        N=scipy.linalg.block_diag(n_mat, np.eye(k)),
-        outputs=scipy.linalg.block_diag(sel, np.eye(k)),
-        feedthrough=scipy.linalg.block_diag(ff, np.zeros((k, k))),
+        M=block_diagonal(m_mat, np.zeros((k, k))),
+        N=block_diagonal(n_mat, np.eye(k)),
+        outputs=block_diagonal(sel, np.eye(k)),
+        feedthrough=block_diagonal(ff, np.zeros((k, k))),
     )
     return DelayedSystem(H, f.delays)

@@ -238,6 +238,12 @@ class Loop:
         return DelayedSystem(loop.H.balanced(), loop.delays)
 
     @property
+    def is_rational(self) -> bool:
+        """True if neither the controller nor the plant has a delay (read from their canonical
+        forms, without realising the loop)."""
+        return all(DelayedSystem.of(x).is_rational for x in (self.controller.K, self.G))
+
+    @property
     def is_neutral(self) -> bool:
         """True if a delayed signal feeds through to itself: a neutral-type delay loop."""
         return self.system.is_neutral
@@ -336,7 +342,7 @@ class Loop:
         realisation (AOD-DI's observer form) carries those modes and is much more
         non-normal. Without one: the closed loop itself.
         """
-        if not self.system.is_rational:
+        if not self.is_rational:
             raise DelayError("feedback_state_space is for delay-free loops")
         C = self.controller.feedback
         if C is None:
@@ -358,7 +364,7 @@ class Loop:
         denominator.
         """
         self.require_siso("feedback_polynomials")
-        if not self.system.is_rational:
+        if not self.is_rational:
             raise DelayError("a loop with delays has no rational numerator/denominator")
         C = self.controller.feedback
         if C is None:

@@ -156,7 +156,10 @@ class TransferFunction:
         degree), or the delay is negative or not finite.
     """
 
-    __slots__ = ("_corners", "_delay", "_den", "_num")
+    __slots__ = ("_canonical", "_corners", "_delay", "_den", "_num")
+
+    _canonical: Canonical
+    _corners: FloatArray
 
     def __init__(self, num: ArrayLike, den: ArrayLike, delay: float = 0.0) -> None:
         n = as_coefficients(num, "numerator")
@@ -355,9 +358,15 @@ class TransferFunction:
         Returns
         -------
         Canonical
-            ``(H, delays)``: no channel without a delay, one with.
+            ``(H, delays)``: no channel without a delay, one with. Computed on first use
+            and kept (a loop realises its parts from it).
         """
-        return self.to_ss().canonical()
+        try:
+            return self._canonical
+        except AttributeError:
+            form = self.to_ss().canonical()
+            object.__setattr__(self, "_canonical", form)
+            return form
 
     # -- conversions ------------------------------------------------------
     def to_ss(self) -> StateSpace:

@@ -31,7 +31,7 @@ from ._resolvent import HessenbergForm
 from .errors import ModelError
 from .limits import check_limit
 
-__all__ = ["Canonical", "StateSpace", "append", "close_loop"]
+__all__ = ["Canonical", "StateSpace", "append", "block_diagonal", "close_loop"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -102,6 +102,7 @@ class StateSpace:
     D: FloatArray
     delay: float
     _hessenberg: HessenbergForm
+    _corners: FloatArray
 
     def __init__(
         self, A: ArrayLike, B: ArrayLike, C: ArrayLike, D: ArrayLike, *, delay: float = 0.0
@@ -295,6 +296,36 @@ def _rebuild(
     return StateSpace(A, B, C, D, delay=delay)
 
 
+def block_diagonal(*blocks: FloatArray) -> FloatArray:
+    """The block-diagonal matrix of 2-D float *blocks* (:func:`scipy.linalg.block_diag` for
+    real matrices, without its array-API dispatch: a loop is built from a dozen of them, and
+    there that dispatch cost more than the realisation's arithmetic).
+
+    Parameters
+    ----------
+    *blocks : ndarray
+        2-D matrices (empty ones allowed).
+
+    Returns
+    -------
+    ndarray
+        Rows and columns of the blocks in order, zeros elsewhere.
+
+    Examples
+    --------
+    >>> block_diagonal(np.ones((1, 2)), np.zeros((0, 1)), 2.0 * np.ones((1, 1))).tolist()
+    [[1.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 2.0]]
+    """
+    rows = sum(b.shape[0] for b in blocks)
+    cols = sum(b.shape[1] for b in blocks)
+    out = np.zeros((rows, cols))
+    i = j = 0
+    for b in blocks:
+        out[i : i + b.shape[0], j : j + b.shape[1]] = b
+        i, j = i + b.shape[0], j + b.shape[1]
+    return out
+
+
 def append(*systems: StateSpace) -> StateSpace:
     """Block-diagonal union: inputs, outputs and states stacked in order.
 
@@ -313,10 +344,10 @@ def append(*systems: StateSpace) -> StateSpace:
             "by side with their delays exact"
         )
     return StateSpace(
-        scipy.linalg.block_diag(*(s.A for s in systems)),
-        scipy.linalg.block_diag(*(s.B for s in systems)),
-        scipy.linalg.block_diag(*(s.C for s in systems)),
-        scipy.linalg.block_diag(*(s.D for s in systems)),
+        block_diagonal(*(s.A for s in systems)),
+        block_diagonal(*(s.B for s in systems)),
+        block_diagonal(*(s.C for s in systems)),
+        block_diagonal(*(s.D for s in systems)),
     )
 
 

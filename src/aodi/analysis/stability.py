@@ -236,7 +236,7 @@ def closed_loop_stability(loop: Loop) -> StabilityVerdict:
     (True, -4.0)
     """
     fixed = np.asarray(loop.controller.fixed_modes, dtype=np.complex128)
-    if not loop.system.is_rational:
+    if not loop.is_rational:
         return _delayed_verdict(loop, fixed)
     return _rational_verdict(loop, fixed)
 
