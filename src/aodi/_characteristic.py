@@ -20,7 +20,12 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["characteristic_log_derivative", "characteristic_values", "newton_roots"]
+__all__ = [
+    "characteristic_log_derivative",
+    "characteristic_values",
+    "newton_roots",
+    "refined_phase",
+]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -375,3 +380,168 @@ def _on_points(
     arrays = (np.ascontiguousarray(x, dtype=np.float64) for x in (a, b_z, c_z, d_zz, taus))
     kernel(*arrays, pts, out)  # type: ignore[operator]
     return out
+
+
+#: Status codes of :func:`_refined_phase`.
+REFINED, AXIS_ZERO, TOO_NARROW, TOO_DEEP, TOO_MANY = 0, 1, 2, 3, 4
+
+
+@numba.njit(cache=True, nogil=True)
+def _phi_at(
+    mat: ComplexArray,
+    e: ComplexArray,
+    pivots: NDArray[np.int64],
+    a: FloatArray,
+    b_z: FloatArray,
+    c_z: FloatArray,
+    d_zz: FloatArray,
+    taus: FloatArray,
+    w: float,
+    w0: float,
+    n: int,
+) -> complex:  # pragma: no cover - compiled
+    """``chi(j w) / (j w + w0)^n``."""
+    s = 1j * w
+    _fill_characteristic(mat, e, a, b_z, c_z, d_zz, taus, s)
+    value = _dense_lu(mat, pivots)
+    r = s + w0
+    for _ in range(n):  # chi / (s + w0)^n, one factor at a time (as numpy's power of it)
+        value /= r
+    return value
+
+
+@numba.njit(cache=True, nogil=True)
+def _refined_phase(
+    a: FloatArray,
+    b_z: FloatArray,
+    c_z: FloatArray,
+    d_zz: FloatArray,
+    taus: FloatArray,
+    grid: FloatArray,
+    w0: float,
+    n: int,
+    max_step: float,
+    noise_width: float,
+    lo: float,
+    max_depth: int,
+    out_w: FloatArray,
+    out_v: ComplexArray,
+) -> tuple[int, int, float]:  # pragma: no cover - compiled; covered through refined_phase
+    """``Phi`` on *grid*, every interval bisected until ``Phi``'s phase turns by at most
+    *max_step* across it (see :func:`refined_phase`); returns the status, the number of
+    points written and, for a failure, the frequency where it happened."""
+    nn, k = b_z.shape
+    mat = np.empty((nn + k, nn + k), dtype=np.complex128)
+    e = np.empty(k, dtype=np.complex128)
+    pivots = np.empty(nn + k, dtype=np.int64)
+    cap = out_w.size
+    stack_w = np.empty((max_depth + 2, 2))
+    stack_v = np.empty((max_depth + 2, 2), dtype=np.complex128)
+    stack_d = np.empty(max_depth + 2, dtype=np.int64)
+    left_v = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, grid[0], w0, n)
+    if left_v == 0:
+        return AXIS_ZERO, 0, grid[0]
+    out_w[0], out_v[0] = grid[0], left_v
+    count = 1
+    for i in range(1, grid.size):
+        right_v = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, grid[i], w0, n)
+        top = 0
+        stack_w[0, 0], stack_w[0, 1] = grid[i - 1], grid[i]
+        stack_v[0, 0], stack_v[0, 1] = left_v, right_v
+        stack_d[0] = 0
+        top = 1
+        while top > 0:  # depth first, left half first: points come out sorted
+            top -= 1
+            wl, wr = stack_w[top, 0], stack_w[top, 1]
+            vl, vr = stack_v[top, 0], stack_v[top, 1]
+            depth = stack_d[top]
+            if vr == 0:
+                return AXIS_ZERO, count, wr
+            q = vr / vl
+            turn = abs(np.arctan2(q.imag, q.real))
+            if not turn > max_step:  # resolved (or not finite: reported by the caller)
+                if count >= cap:
+                    return TOO_MANY, count, wr
+                out_w[count], out_v[count] = wr, vr
+                count += 1
+                continue
+            if wr - wl < noise_width * max(wr, lo):
+                return TOO_NARROW, count, wr
+            if depth >= max_depth:
+                return TOO_DEEP, count, wr
+            wm = 0.5 * (wl + wr)
+            vm = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wm, w0, n)
+            stack_w[top, 0], stack_w[top, 1] = wm, wr  # the right half, done second
+            stack_v[top, 0], stack_v[top, 1] = vm, vr
+            stack_d[top] = depth + 1
+            top += 1
+            stack_w[top, 0], stack_w[top, 1] = wl, wm
+            stack_v[top, 0], stack_v[top, 1] = vl, vm
+            stack_d[top] = depth + 1
+            top += 1
+        left_v = right_v
+    return REFINED, count, 0.0
+
+
+def refined_phase(
+    a: FloatArray, b_z: FloatArray, c_z: FloatArray, d_zz: FloatArray, taus: FloatArray,
+    grid: FloatArray, *, w0: float, n: int, max_step: float, noise_width: float, lo: float,
+    max_depth: int, max_points: int,
+) -> tuple[int, FloatArray, ComplexArray, float]:  # fmt: skip
+    """``Phi(j w) = chi(j w) / (j w + w0)^n`` on *grid*, each interval bisected in compiled
+    code until the phase of ``Phi`` turns by at most *max_step* across it.
+
+    The refinement of :func:`aodi.analysis._argument.argument_principle`, done interval by
+    interval (depth first) instead of in rounds over the whole grid: the same final points.
+
+    Parameters
+    ----------
+    a, b_z, c_z, d_zz : ndarray
+        The blocks of :func:`characteristic_values`.
+    taus : ndarray
+        The channels' delays.
+    grid : ndarray
+        Sorted frequencies (rad/s).
+    w0 : float
+        The normalisation's corner.
+    n : int
+        Its power (the number of states).
+    max_step : float
+        The largest phase turn (rad) accepted across an interval.
+    noise_width : float
+        An interval narrower than this (relative to its frequency, at least *lo*) that still
+        turns too fast is rounding noise.
+    lo : float
+        The lowest frequency that scales *noise_width*.
+    max_depth : int
+        How many times one interval may be halved.
+    max_points : int
+        How many points the refined grid may hold.
+
+    Returns
+    -------
+    status : int
+        :data:`REFINED`, or why not: :data:`AXIS_ZERO` (``Phi`` vanished), :data:`TOO_NARROW`,
+        :data:`TOO_DEEP` or :data:`TOO_MANY`.
+    omega, phi : ndarray
+        The refined grid and ``Phi`` on it (as far as it got).
+    where : float
+        The frequency of a failure.
+
+    Examples
+    --------
+    >>> a, b, c = np.array([[-1.0]]), np.array([[0.5]]), np.array([[1.0]])
+    >>> status, w, phi, _ = refined_phase(a, b, c, np.zeros((1, 1)), np.ones(1),
+    ...     np.array([0.0, 10.0]), w0=1.0, n=1, max_step=np.pi / 8, noise_width=1e-9,
+    ...     lo=1e-3, max_depth=40, max_points=1000)
+    >>> status, bool(np.all(np.abs(np.angle(phi[1:] / phi[:-1])) <= np.pi / 8))
+    (0, True)
+    """
+    out_w = np.empty(int(max_points))
+    out_v = np.empty(int(max_points), dtype=np.complex128)
+    arrays = [np.ascontiguousarray(x, dtype=np.float64) for x in (a, b_z, c_z, d_zz, taus)]
+    status, count, where = _refined_phase(  # type: ignore[call-arg, arg-type]
+        *arrays, np.ascontiguousarray(grid, dtype=np.float64), float(w0), int(n),
+        float(max_step), float(noise_width), float(lo), int(max_depth), out_w, out_v,
+    )  # fmt: skip
+    return int(status), out_w[:count].copy(), out_v[:count].copy(), float(where)

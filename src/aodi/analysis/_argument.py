@@ -20,9 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .._characteristic import AXIS_ZERO, TOO_DEEP, TOO_MANY, TOO_NARROW, refined_phase
 from ..delay import DelayedSystem
 from ..errors import AxisZeroError, NumericalError
-from ..limits import check_limit
+from ..limits import check_limit, current_limits
 from ..loop import Loop
 from ..system import System
 from ._grid import Model, frequency_grid, frequency_span, rolloff_frequency
@@ -36,12 +37,20 @@ MAX_REFINE_ROUNDS = 40
 #: An interval narrower than this (relative to its frequency) whose phase still turns by more
 #: than MAX_PHASE_STEP is rounding noise, not a resolvable turn.
 NOISE_WIDTH = 1e-9
-#: The delay is resolved on a linear grid up to ten times the frequency where the bound on
-#: the delayed part of the characteristic function (:func:`_delay_channel_gain`) falls
-#: below this. Above it the delays change the phase of Phi by at most asin(0.1) = 0.1 rad
-#: and cannot encircle the origin, so the logarithmic grid and the pi/8 bisection rule
-#: suffice there.
+#: The delay is resolved on a linear grid up to DELAY_GRID_FACTOR times the frequency where
+#: the bound on the delayed part of the characteristic function (:func:`_delay_channel_gain`)
+#: falls below this for good. Above it the delays change the phase of Phi by at most
+#: asin(0.1) = 0.1 rad and cannot encircle the origin, so the logarithmic grid and the
+#: pi/8 bisection rule suffice there.
 DELAY_GRID_LEVEL = 0.1
+#: Logarithmic points per decade of the initial grid (the bisection refines it wherever the
+#: phase turns by more than MAX_PHASE_STEP).
+POINTS_PER_DECADE = 50
+#: Logarithmic points over the span where the delay's rolloff is sought, with the models'
+#: corner frequencies added (a resonance peaks there). A sample every 6 % of the frequency
+#: places the last crossing of DELAY_GRID_LEVEL to within that, well inside the factor:
+DELAY_GRID_FACTOR = 2.0
+ROLLOFF_POINTS = 401
 
 ComplexFunction = Callable[[NDArray[np.complex128]], NDArray[np.complex128]]
 
@@ -109,6 +118,13 @@ def _delay_channel_gain(sys: DelayedSystem) -> Callable[[NDArray[np.float64]], N
     shape = tuple(int(n) + 1 for n in sizes)
     points = int(np.prod(shape))
 
+    if taus.size == 1:  # det(1 - h e) = 1 - h e: the one coefficient is -h
+
+        def one(w: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.asarray(np.abs(h_zz.freqresp(w)[:, 0, 0]), dtype=np.float64)
+
+        return one
+
     if points > MAX_COEFFICIENT_POINTS:
 
         def largest(w: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -159,11 +175,15 @@ def mode_contour(system: Loop | System) -> Contour:
         sys = DelayedSystem.of(system)
         models = [sys]
     if sys.is_rational:
-        return _contour(sys.characteristic, sys.n_states, models)
-    top = rolloff_frequency(_delay_channel_gain(sys), models, level=DELAY_GRID_LEVEL, extend=True)
+        return _contour(sys.characteristic, sys.n_states, models, system=sys)
+    top = rolloff_frequency(
+        _delay_channel_gain(sys), models, level=DELAY_GRID_LEVEL, extend=True,
+        points=ROLLOFF_POINTS, at_corners=True, factor=DELAY_GRID_FACTOR,
+    )  # fmt: skip
     return _contour(
-        sys.characteristic, sys.n_states, models, delay=max(sys.delays), delay_until=top
-    )
+        sys.characteristic, sys.n_states, models, delay=max(sys.delays), delay_until=top,
+        system=sys,
+    )  # fmt: skip
 
 
 def count_rhp_zeros(system: Loop | System) -> tuple[int, float]:
@@ -254,7 +274,10 @@ def _contour(
     delay: float = 0.0,
     delay_until: float | None = None,
     scale: Callable[[NDArray[np.complex128]], NDArray[np.float64]] | None = None,
+    system: DelayedSystem | None = None,
 ) -> Contour:
+    """The argument principle's samples and count; *system* (whose characteristic function
+    *chi* is) refines them in compiled code."""
     lo, hi = frequency_span(models)
     w0 = max(float(np.sqrt(lo * hi)) * 1e-2, 1e-3)
 
@@ -262,7 +285,49 @@ def _contour(
         s = (1j * w).astype(np.complex128)
         return np.asarray(chi(s) / (s + w0) ** n, dtype=np.complex128)
 
-    w = np.concatenate([[0.0], frequency_grid(models, delay=delay, delay_until=delay_until)])
+    grid = frequency_grid(
+        models, delay=delay, delay_until=delay_until, points_per_decade=POINTS_PER_DECADE
+    )
+    w = np.concatenate([[0.0], grid])
+    if system is not None:
+        w, values = _refined(system, w, w0=w0, n=n, lo=lo)
+    else:
+        w, values = _bisected(phi, w, lo=lo)
+    min_abs = float(np.min(np.abs(values)))
+    if min_abs == 0.0:
+        raise AxisZeroError("the characteristic function vanishes on the imaginary axis")
+    if not np.all(np.isfinite(values)):
+        raise NumericalError("the characteristic function is not finite on the imaginary axis")
+    rel = np.inf
+    if scale is not None:
+        s_all = (1j * w).astype(np.complex128)
+        rel = float(np.min(np.abs(chi(s_all)) / np.maximum(scale(s_all), np.finfo(float).tiny)))
+    total = float(np.sum(np.angle(values[1:] / values[:-1])))
+    # Beyond the grid, Phi stays within a half-plane around its limit (checked on a
+    # tail grid); the remaining turn is below pi/2, so rounding is exact.
+    tail = phi(np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 3, 400))
+    tail_turn = np.angle(tail / tail[0])
+    if np.max(np.abs(tail_turn)) >= np.pi / 2:
+        raise NumericalError(
+            "argument principle: the characteristic function has not settled at the top "
+            f"of the grid ({w[-1]:.3g} rad/s)"
+        )
+    z = -total / np.pi
+    count = round(z)
+    if abs(z - count) > 0.45:
+        raise NumericalError(
+            f"argument principle gave a non-integer count {z:.3f}; the grid did not settle"
+        )
+    return Contour(count=int(count), min_abs=min_abs, rel=rel, omega=w, phi=values)
+
+
+def _bisected(
+    phi: Callable[[NDArray[np.float64]], NDArray[np.complex128]],
+    w: NDArray[np.float64],
+    *,
+    lo: float,
+) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+    """*phi* on *w*, bisected in rounds until no step turns by more than MAX_PHASE_STEP."""
     values = phi(w)
     for _ in range(MAX_REFINE_ROUNDS):
         if not np.all(values != 0):
@@ -292,29 +357,39 @@ def _contour(
             "argument principle: the phase of the characteristic function could not be "
             "resolved; a closed-loop pole lies on or extremely near the imaginary axis"
         )
-    min_abs = float(np.min(np.abs(values)))
-    if min_abs == 0.0:
+    return w, values
+
+
+def _refined(
+    system: DelayedSystem, w: NDArray[np.float64], *, w0: float, n: int, lo: float
+) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+    """:func:`_bisected` for a delayed system's ``Phi``, in compiled code
+    (:func:`aodi._characteristic.refined_phase`), with the same errors."""
+    a, _, b_z, _, c_z, _, _, _, d_zz = system._blocks()
+    status, omega, values, where = refined_phase(
+        a, b_z, c_z, d_zz, np.asarray(system.delays), w, w0=w0, n=n,
+        max_step=MAX_PHASE_STEP, noise_width=NOISE_WIDTH, lo=lo,
+        max_depth=MAX_REFINE_ROUNDS, max_points=current_limits().max_frequency_points,
+    )  # fmt: skip
+    if status == AXIS_ZERO:
         raise AxisZeroError("the characteristic function vanishes on the imaginary axis")
-    if not np.all(np.isfinite(values)):
-        raise NumericalError("the characteristic function is not finite on the imaginary axis")
-    rel = np.inf
-    if scale is not None:
-        s_all = (1j * w).astype(np.complex128)
-        rel = float(np.min(np.abs(chi(s_all)) / np.maximum(scale(s_all), np.finfo(float).tiny)))
-    total = float(np.sum(np.angle(values[1:] / values[:-1])))
-    # Beyond the grid, Phi stays within a half-plane around its limit (checked on a
-    # tail grid); the remaining turn is below pi/2, so rounding is exact.
-    tail = phi(np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 3, 400))
-    tail_turn = np.angle(tail / tail[0])
-    if np.max(np.abs(tail_turn)) >= np.pi / 2:
+    if status == TOO_NARROW:
         raise NumericalError(
-            "argument principle: the characteristic function has not settled at the top "
-            f"of the grid ({w[-1]:.3g} rad/s)"
+            "argument principle: the phase of the characteristic function still jumps "
+            f"across {NOISE_WIDTH:g} of the frequency near w = {where:.6g} rad/s: "
+            "rounding dominates it there (a mode, or a multiple mode, within rounding of "
+            "the line)"
         )
-    z = -total / np.pi
-    count = round(z)
-    if abs(z - count) > 0.45:
+    if status == TOO_DEEP:
         raise NumericalError(
-            f"argument principle gave a non-integer count {z:.3f}; the grid did not settle"
+            "argument principle: the phase of the characteristic function could not be "
+            "resolved; a closed-loop pole lies on or extremely near the imaginary axis"
         )
-    return Contour(count=int(count), min_abs=min_abs, rel=rel, omega=w, phi=values)
+    if status == TOO_MANY:
+        check_limit(
+            "max_frequency_points", current_limits().max_frequency_points + 1,
+            "the argument principle's grid, bisected where the phase turns too fast (a mode "
+            "on or within rounding of the line, or a characteristic function that rounding "
+            "dominates)",
+        )  # fmt: skip
+    return omega, values

@@ -93,6 +93,8 @@ def rolloff_frequency(
     level: float = 1e-6,
     factor: float = 10.0,
     extend: bool = False,
+    points: int = 2001,
+    at_corners: bool = False,
 ) -> float:
     """*factor* times the highest frequency where ``magnitude(w) >= level``.
 
@@ -101,14 +103,19 @@ def rolloff_frequency(
     :func:`frequency_span`; with *extend*, while the magnitude is still above
     *level* and falling at the top, it goes on decade by decade (up to
     :data:`MAX_EXTENSION` times the span's top): a loop with a large gain rolls
-    off late, and a count of its unstable modes must look that far.
+    off late, and a count of its unstable modes must look that far. The span is sampled on
+    *points* logarithmic points, with *at_corners* at the models' corner frequencies too
+    (where a resonance peaks, however narrow).
     """
+    models = list(models)
     lo, hi = frequency_span(models)
-    w = np.logspace(np.log10(lo), np.log10(hi), 2001)
+    w = np.logspace(np.log10(lo), np.log10(hi), points)
+    if at_corners:
+        w = np.unique(np.concatenate([w, characteristic_frequencies(models)]))
     mag = magnitude(w)
     ceiling = hi * MAX_EXTENSION
     while extend and mag[-1] >= level and w[-1] < ceiling:
-        ext = np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 2, 201)[1:]
+        ext = np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 2, max(41, points // 10))[1:]
         more = magnitude(ext)
         w, mag = np.concatenate([w, ext]), np.concatenate([mag, more])
         if not more[-1] < 0.5 * more[0]:  # not rolling off (a biproper or neutral channel)
