@@ -365,8 +365,9 @@ def newton_roots(
     pts = np.ascontiguousarray(starts, dtype=np.complex128).reshape(-1)
     roots = np.zeros(pts.size, dtype=np.complex128)
     errors = np.zeros(pts.size)
-    arrays = [np.ascontiguousarray(x, dtype=np.float64) for x in (a, b_z, c_z, d_zz, taus)]
-    ok = _newton_points(*arrays, pts, int(max_iter), float(tol), float(stall_tol),  # type: ignore[call-arg, arg-type]
+    a_, b_, c_, d_, t_ = (np.ascontiguousarray(x, dtype=np.float64)
+                          for x in (a, b_z, c_z, d_zz, taus))  # fmt: skip
+    ok = _newton_points(a_, b_, c_, d_, t_, pts, int(max_iter), float(tol), float(stall_tol),
                         int(stall_steps), roots, errors)  # fmt: skip
     return roots, errors, ok
 
@@ -539,9 +540,10 @@ def refined_phase(
     """
     out_w = np.empty(int(max_points))
     out_v = np.empty(int(max_points), dtype=np.complex128)
-    arrays = [np.ascontiguousarray(x, dtype=np.float64) for x in (a, b_z, c_z, d_zz, taus)]
-    status, count, where = _refined_phase(  # type: ignore[call-arg, arg-type]
-        *arrays, np.ascontiguousarray(grid, dtype=np.float64), float(w0), int(n),
+    a_, b_, c_, d_, t_ = (np.ascontiguousarray(x, dtype=np.float64)
+                          for x in (a, b_z, c_z, d_zz, taus))  # fmt: skip
+    status, count, where = _refined_phase(
+        a_, b_, c_, d_, t_, np.ascontiguousarray(grid, dtype=np.float64), float(w0), int(n),
         float(max_step), float(noise_width), float(lo), int(max_depth), out_w, out_v,
     )  # fmt: skip
     return int(status), out_w[:count].copy(), out_v[:count].copy(), float(where)
