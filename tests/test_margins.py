@@ -117,3 +117,20 @@ def test_a_zero_plant_is_analysed():
     m = stability_margins(loop)
     assert m.gain_margin == m.phase_margin == m.delay_margin == inf
     assert m.modulus_margin == pytest.approx(1.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("tau", [0.0, 0.05, 0.3])
+def test_delay_margin_alone_is_the_margins_own(tau):
+    # the same number as stability_margins' (the same crossings); the value itself against
+    # a closed form where there is one: G = Gp makes L = Q/(1 - Q) = 1/(eps s), whose
+    # crossover w_c = 1/eps has PM = pi/2, so DM = eps pi/2
+    import numpy as np
+
+    from aodi.analysis import delay_margin
+
+    Gp = TransferFunction([1.0], [1.0, 1.0])
+    G = TransferFunction([1.0], [1.0, 1.0], delay=tau)
+    loop = ClosedLoop(AODIDesign.from_eps(Gp, 0.5), G)
+    assert delay_margin(loop) == stability_margins(loop).delay_margin
+    if tau == 0.0:
+        assert delay_margin(loop) == pytest.approx(0.5 * np.pi / 2, rel=1e-10)

@@ -1,7 +1,8 @@
 """The paper's results as functions: Theorems 1-3 and Corollaries 1-2.
 
 * :func:`closed_loop_stability` - Theorem 1, an exact verdict (delay included);
-* :func:`stability_margins` - gain, phase and delay margins of ``L = C G``;
+* :func:`stability_margins` - gain, phase and delay margins of ``L = C G``
+  (:func:`delay_margin` alone, for sweeps);
 * :func:`small_gain` / :func:`relative_peak` - Theorem 2 / Corollary 1;
 * :func:`tracking_error_bound` / :func:`l1_norm` - Theorem 3 / Corollary 2.
 """
@@ -14,6 +15,7 @@ from .l1 import l1_norm as l1_norm
 from .l1 import l1_norm_delayed as l1_norm_delayed
 from .l1 import tracking_error_bound as tracking_error_bound
 from .margins import Margins as Margins
+from .margins import delay_margin as delay_margin
 from .margins import stability_margins as stability_margins
 from .smallgain import PeakResult as PeakResult
 from .smallgain import SmallGainResult as SmallGainResult
@@ -37,6 +39,7 @@ __all__ = [
     "TrackingBound",
     "closed_loop_stability",
     "count_rhp_zeros",
+    "delay_margin",
     "delayed_modes",
     "eigenvalue_bounds",
     "l1_norm",

@@ -40,7 +40,7 @@ from .smallgain import peak_magnitude
 #: Phase crossovers where |L| is below this (gain margin above 60 dB) are not listed.
 MIN_LOOP_GAIN = 1e-3
 
-__all__ = ["Margins", "stability_margins"]
+__all__ = ["Margins", "delay_margin", "stability_margins"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -140,23 +140,15 @@ def stability_margins(loop: Loop) -> Margins:
     >>> round(m.gain_crossover, 9), round(m.phase_margin, 6)  # L = 1/(0.1 s): w_c = 10, PM = 90
     (10.0, 90.0)
     """
-    # crossings with |L| < MIN_LOOP_GAIN are not reported, so the delay grid stops there
     loop.require_siso("stability margins")
-    grid, _ = loop_grid(loop, level=MIN_LOOP_GAIN, factor=1.5)
-    L = loop.loop_gain(grid)
-    finite = np.isfinite(L) & (L != 0)  # L = 0 everywhere (a zero plant): no crossing at all
-    w, L = grid[finite], L[finite]
-
-    def log_mag(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        with np.errstate(divide="ignore"):
-            return np.asarray(np.log(np.abs(loop.loop_gain(x))), dtype=np.float64)
+    grid, w, L = _loop_gain_samples(loop)
 
     def imag_part(x: NDArray[np.float64]) -> NDArray[np.float64]:
         v = loop.loop_gain(x)
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.asarray(v.imag / np.abs(v), dtype=np.float64)
 
-    wc = _crossings(np.log(np.abs(L)), w, log_mag)
+    wc = _gain_crossovers(loop, w, L)
     # Phase crossovers: Im L changes sign while Re L < 0.
     near = (L.real < 0) & (np.abs(L) >= 0.5 * MIN_LOOP_GAIN)
     cand = np.asarray(_crossings(L.imag / np.abs(L), w, imag_part, keep=near))
@@ -164,15 +156,7 @@ def stability_margins(loop: Loop) -> Margins:
     wp = [float(x) for x, v in zip(cand, at, strict=True)
           if v.real < 0 and abs(v) >= MIN_LOOP_GAIN]  # fmt: skip
 
-    if wc:
-        lc = loop.loop_gain(np.array(wc))
-        pm_all = np.degrees(np.angle(-lc))  # 180 + arg L, wrapped to (-180, 180]
-        i = int(np.argmin(np.abs(pm_all)))
-        pm, w_c = float(pm_all[i]), float(wc[i])
-        dm_all = np.mod(np.radians(pm_all), 2 * np.pi) / np.asarray(wc)
-        dm = float(np.min(dm_all))
-    else:
-        pm, w_c, dm = math.inf, None, math.inf
+    pm, w_c, dm = _phase_and_delay_margins(loop, wc)
     if wp:
         gm_all = 1.0 / np.abs(loop.loop_gain(np.array(wp)))
         j = int(np.argmin(np.abs(np.log(gm_all))))
@@ -188,6 +172,68 @@ def stability_margins(loop: Loop) -> Margins:
         phase_crossovers=tuple(wp), modulus_margin=1.0 / s_peak.peak,
         modulus_frequency=s_peak.omega,
     )  # fmt: skip
+
+
+@single_threaded
+def delay_margin(loop: Loop) -> float:
+    """The delay margin of :func:`stability_margins` alone: the least extra input delay (s)
+    that destabilises *loop*, ``min over w_c of PM_rad / w_c`` (``inf`` without a gain
+    crossover), without the phase crossovers and the modulus margin.
+
+    Parameters
+    ----------
+    loop : Loop
+        A SISO loop.
+
+    Returns
+    -------
+    float
+        The delay margin, the same number as ``stability_margins(loop).delay_margin``.
+
+    Examples
+    --------
+    >>> from aodi.models import TransferFunction
+    >>> from aodi.controller import AODIDesign
+    >>> from aodi.loop import ClosedLoop
+    >>> Gp = TransferFunction([1.0], [1.0, 1.0])
+    >>> round(delay_margin(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), Gp)), 9)  # (pi/2) / 10
+    0.157079633
+    """
+    loop.require_siso("the delay margin")
+    _, w, L = _loop_gain_samples(loop)
+    return _phase_and_delay_margins(loop, _gain_crossovers(loop, w, L))[2]
+
+
+def _loop_gain_samples(
+    loop: Loop,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.complex128]]:
+    """The margins' grid, and ``L`` where it is finite and nonzero (with its frequencies)."""
+    # crossings with |L| < MIN_LOOP_GAIN are not reported, so the delay grid stops there
+    grid, _ = loop_grid(loop, level=MIN_LOOP_GAIN, factor=1.5)
+    L = loop.loop_gain(grid)
+    finite = np.isfinite(L) & (L != 0)  # L = 0 everywhere (a zero plant): no crossing at all
+    return grid, grid[finite], L[finite]
+
+
+def _gain_crossovers(loop: Loop, w: NDArray[np.float64], L: NDArray[np.complex128]) -> list[float]:
+    """Every ``|L(j w_c)| = 1``, refined from the samples *L* on *w*."""
+
+    def log_mag(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        with np.errstate(divide="ignore"):
+            return np.asarray(np.log(np.abs(loop.loop_gain(x))), dtype=np.float64)
+
+    return _crossings(np.log(np.abs(L)), w, log_mag)
+
+
+def _phase_and_delay_margins(loop: Loop, wc: list[float]) -> tuple[float, float | None, float]:
+    """The phase margin (degrees) nearest zero and its crossover, and the delay margin."""
+    if not wc:
+        return math.inf, None, math.inf
+    lc = loop.loop_gain(np.array(wc))
+    pm_all = np.degrees(np.angle(-lc))  # 180 + arg L, wrapped to (-180, 180]
+    i = int(np.argmin(np.abs(pm_all)))
+    dm_all = np.mod(np.radians(pm_all), 2 * np.pi) / np.asarray(wc)
+    return float(pm_all[i]), float(wc[i]), float(np.min(dm_all))
 
 
 def _sensitivity(

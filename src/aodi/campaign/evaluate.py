@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyarrow as pa
 
-from ..analysis import closed_loop_stability, small_gain, stability_margins
+from ..analysis import closed_loop_stability, delay_margin, small_gain
 from ..errors import AodiError
 from ..loop import ClosedLoop
 from ..noise import first_order_noise
@@ -168,7 +168,7 @@ def _verdicts(
         loop = ClosedLoop(spec.analysis.design, spec.plant(values))
         stable = closed_loop_stability(loop).stable
         sg = small_gain(loop)
-        margin = stability_margins(loop).delay_margin if stable else None
+        margin = delay_margin(loop) if stable else None
     except (AodiError, ValueError) as exc:
         return SampleRow(sample=i, parameters=values, error=" ".join(str(exc).split())[:300]), None
     row = SampleRow(
