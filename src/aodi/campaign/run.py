@@ -148,19 +148,38 @@ def _run_local(spec: CampaignSpec, chunks: list[list[int]], parts: Path, bar: tq
         bar.update(len(chunk))
 
 
+def _one_thread() -> None:
+    """In a worker: numba's parallel loops and BLAS on one thread (see :func:`_run_dask`)."""
+    import numba
+    from threadpoolctl import threadpool_limits
+
+    numba.set_num_threads(1)
+    threadpool_limits(1)
+
+
 def _run_dask(spec: CampaignSpec, chunks: list[list[int]], parts: Path, bar: tqdm,
               workers: int, scheduler: str | None) -> None:  # fmt: skip
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)  # fmt: skip
+        import dask
+
+        # the workers' statistical profiler samples every stack each 10 ms, under the GIL
+        # of the thread that computes: off for the local cluster (a few per cent a sample)
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=40)  # fmt: skip
         client = Client(cluster)
     else:
         client = Client(scheduler, timeout=30)
     try:
-        futures = [client.submit(evaluate_chunk, spec, chunk, pure=False) for chunk in chunks]
+        # every worker process: compiled batches on one thread (the tasks are the parallel
+        # unit), and one copy of the specification, kept for all its chunks (with the
+        # design's realisations cached on it) instead of one unpickled per task
+        client.run(_one_thread)
+        shared = client.scatter(spec, broadcast=True)
+        futures = [client.submit(evaluate_chunk, shared, chunk, pure=False) for chunk in chunks]
         for fut in as_completed(futures):
             rows = fut.result()
             _write_part(parts, spec, rows)
