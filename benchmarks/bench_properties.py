@@ -13,7 +13,11 @@ decades; see tests/random_loops.py):
 It prints the counts, every disagreement with its seed, and the time per verdict
 against python-control's pole computation on the same loops, delay-free and delayed
 apart (ratio aodi / python-control, both from the models, the faster of three runs; aodi's
-verdict decides delayed loops exactly, python-control only approximates them).
+verdict decides delayed loops exactly, python-control only approximates them), as the
+ratio of the mean times and as percentiles of the per-loop ratio: a few strongly unstable
+delayed loops have hundreds to thousands of poles in the right half-plane, which aodi
+counts exactly on a grid of up to millions of points (seconds) and a Pade-12 model cannot
+hold, and they dominate the mean).
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ def python_control_max_real(case) -> float:
 
 def main(n_seeds: int) -> None:
     times = {"delay-free": [0.0, 0.0], "delayed": [0.0, 0.0]}  # aodi, python-control
+    ratios: dict[str, list[float]] = {"delay-free": [], "delayed": []}  # per loop
     counts = {"cases": 0, "delayed": 0, "stable": 0, "small_gain_proofs": 0}
     problems: list[str] = []
     for seed in range(n_seeds):
@@ -51,9 +56,12 @@ def main(n_seeds: int) -> None:
         # interconnection is), the faster of three runs each
         v = closed_loop_stability(ClosedLoop(case.design, case.G))
         ref = python_control_max_real(case)
-        kind = times["delayed" if case.delay else "delay-free"]
-        kind[0] += best_of(lambda c=case: closed_loop_stability(ClosedLoop(c.design, c.G)), 3)
-        kind[1] += best_of(lambda c=case: python_control_max_real(c), 3)
+        name = "delayed" if case.delay else "delay-free"
+        ours = best_of(lambda c=case: closed_loop_stability(ClosedLoop(c.design, c.G)), 3)
+        theirs = best_of(lambda c=case: python_control_max_real(c), 3)
+        times[name][0] += ours
+        times[name][1] += theirs
+        ratios[name].append(ours / theirs)
         loop = ClosedLoop(case.design, case.G)
         counts["cases"] += 1
         counts["delayed"] += bool(case.delay)
@@ -85,7 +93,11 @@ def main(n_seeds: int) -> None:
             print(f"| {name}: aodi exact verdict, mean | {1e3 * ours / n:.2f} ms |")
             print(f"| {name}: python-control Pade-{PADE_ORDER} poles, mean | "
                   f"{1e3 * theirs / n:.2f} ms |")  # fmt: skip
-            print(f"| {name}: ratio aodi / python-control | {ours / theirs:.2f} |")
+            print(f"| {name}: ratio aodi / python-control (of the mean times) | "
+                  f"{ours / theirs:.2f} |")  # fmt: skip
+            q = np.percentile(ratios[name], [50, 90, 99])
+            print(f"| {name}: per-loop ratio, median / 90th / 99th percentile | "
+                  f"{q[0]:.2f} / {q[1]:.2f} / {q[2]:.1f} |")  # fmt: skip
     for p in problems:
         print(p)
 

@@ -7,9 +7,11 @@ infinity, and the number of zeros of ``chi`` in ``Re s > 0`` is
 ``Z = -(arg Phi(j inf) - arg Phi(0)) / pi`` (``chi`` real, so the lower half
 of the axis mirrors the upper). The phase is unwrapped on a grid that
 resolves the system's corners and its delay up to where the gain around the
-delay has rolled off, and is bisected until every step turns less than
-:data:`MAX_PHASE_STEP`. Counting a delayed system's modes in ``Re s > sigma``
-is the same count on :meth:`aodi.delay.DelayedSystem.shifted`.
+delay has rolled off (:data:`POINTS_PER_DECADE`, :data:`DELAY_GRID_LEVEL`,
+:data:`DELAY_GRID_FACTOR`), and is bisected until every step turns less than
+:data:`MAX_PHASE_STEP`; for a delayed system the evaluation and the bisection run in
+compiled code (:func:`aodi._characteristic.refined_phase`). Counting a delayed system's
+modes in ``Re s > sigma`` is the same count on :meth:`aodi.delay.DelayedSystem.shifted`.
 """
 
 from __future__ import annotations
