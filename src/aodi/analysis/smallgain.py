@@ -64,6 +64,13 @@ FloatArray = NDArray[np.float64]
 PEAK_RTOL = 1e-6
 #: How many of the largest local maxima are refined.
 REFINED_MAXIMA = 10
+#: ... of those whose sample is at least this fraction of the largest sample: a maximum
+#: sampled below half the largest sample would have to more than double between two grid
+#: points (a resonance narrower than the grid's spacing, away from every corner of the
+#: models, where the grid itself would not have seen it). On 1700 loops (1000 property-test
+#: loops, 300 IMC ones, 200 samples of each shipped campaign) every peak is the same to the
+#: last bit as with all ten refined.
+REFINE_FRACTION = 0.5
 #: Absolute tolerance of a refined maximum's abscissa, on ``log w`` (plus ``sqrt(eps)`` relative).
 REFINE_XATOL = 1e-10
 
@@ -182,6 +189,7 @@ def peak_magnitude(
         return best
     inner = np.flatnonzero((mag[1:-1] >= mag[:-2]) & (mag[1:-1] >= mag[2:])) + 1
     inner = inner[np.argsort(mag[inner])[::-1][:REFINED_MAXIMA]]
+    inner = inner[mag[inner] >= REFINE_FRACTION * float(np.max(mag))]
     cands = np.union1d(inner, [int(np.argmax(mag))])
     values, where = mag[cands].copy(), w[cands].copy()  # never worse than the samples
     mid = (cands > 0) & (cands < w.size - 1)
