@@ -53,3 +53,52 @@ def test_the_characteristic_function_of_one_delay_loop_in_closed_form():
     gain = DelayedSystem(StateSpace(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((2, 0)),
                                     [[0.0, 1.0], [1.0, 0.5]]), (tau,))  # fmt: skip
     np.testing.assert_allclose(gain.characteristic(s), 1 - 0.5 * np.exp(-s * tau), rtol=1e-15)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_bands_give_the_direct_turn(seed):
+    # one delay channel, chi = det(s I - A)(1 - h e): the turn of Phi over a grid counted
+    # through R (where |h| >= 2) and R0 (where |h| <= 0.5) equals the turn from Phi sampled
+    # densely everywhere (the same compiled bisection, no bands). Tolerance: both sum the
+    # same continuous phase to rounding (1e-9 rad over thousands of steps).
+    from aodi._characteristic import DIRECT, HIGH, LOW, refined_turn
+
+    rng = np.random.default_rng(900 + seed)
+    n = int(rng.integers(1, 6))
+    A = rng.normal(size=(n, n)) - 3.0 * np.eye(n)
+    b_z = rng.normal(size=(n, 1))
+    c_z = rng.normal(size=(1, n))
+    b_z *= 10.0 ** rng.uniform(1, 2) / abs((c_z @ np.linalg.solve(-A, b_z))[0, 0])  # |h(0)|
+    d_zz = np.zeros((1, 1))
+    tau = float(rng.uniform(0.05, 1.0))
+    grid = np.linspace(0.0, 2000.0, 100001)
+    s = 1j * grid
+    h = np.array([(c_z @ np.linalg.solve(x * np.eye(n) - A, b_z))[0, 0] for x in s])
+    g = np.abs(h)
+    modes = np.where(
+        (g[:-1] >= 2) & (g[1:] >= 2), HIGH, np.where((g[:-1] <= 0.5) & (g[1:] <= 0.5), LOW, DIRECT)
+    ).astype(np.int8)
+    kw = dict(w0=1.0, n=n, max_step=np.pi / 8, noise_width=1e-9, lo=1e-3, max_depth=40,
+              max_points=10**6)  # fmt: skip
+    st1, *_, direct = refined_turn(A, b_z, c_z, d_zz, np.array([tau]), grid,
+                                   np.zeros(grid.size - 1, dtype=np.int8), **kw)  # fmt: skip
+    st2, w, phi, _, banded = refined_turn(A, b_z, c_z, d_zz, np.array([tau]), grid, modes, **kw)
+    assert st1 == st2 == 0
+    assert np.sum(modes == HIGH) > 100 and np.sum(modes == LOW) > 100  # both kinds used
+    assert abs(direct - banded) < 1e-9 * max(1.0, abs(direct))
+    # Phi at the band points is chi / (s + w0)^n all the same
+    ref = characteristic_values(A, b_z, c_z, d_zz, np.array([tau]), 1j * w) / (1j * w + 1.0) ** n
+    np.testing.assert_allclose(phi, ref, rtol=1e-9)
+
+
+def test_a_band_whose_premise_fails_is_reported():
+    # |h| = 20/|jw + 1| falls to 1 near w = 20: a HIGH band across it must be refused
+    from aodi._characteristic import BAND_BROKEN, HIGH, refined_turn
+
+    grid = np.linspace(0.0, 40.0, 401)
+    status, *_ = refined_turn(np.array([[-1.0]]), np.array([[20.0]]), np.array([[1.0]]),
+                              np.zeros((1, 1)), np.ones(1), grid,
+                              np.full(400, HIGH, dtype=np.int8), w0=1.0, n=1,
+                              max_step=np.pi / 8, noise_width=1e-9, lo=1e-3, max_depth=40,
+                              max_points=10**5)  # fmt: skip
+    assert status == BAND_BROKEN

@@ -117,3 +117,24 @@ def test_missed_rightmost_pole_is_found_by_the_search():
     assert cert.modes.rightmost.real == pytest.approx(
         float(np.max(python_control_poles(c).real)), rel=1e-6
     )
+
+
+def _lambert_count(a: float, b: float, tau: float) -> int:
+    """Roots of s + a + b e^{-s tau} in Re s > 0, from the Lambert W branches (each branch
+    k gives one root; k and -1 - k are conjugates; the real parts fall with |k|)."""
+    count = 0
+    for k in range(-20000, 20000):
+        if _lambert_root(a, b, tau, k).real > 0:
+            count += 1
+    return count
+
+
+@pytest.mark.parametrize(("a", "b", "tau"), [(1.0, 40.0, 0.3), (0.5, -250.0, 0.05),
+                                             (2.0, 900.0, 0.02)])  # fmt: skip
+def test_many_unstable_modes_counted_exactly_through_the_bands(a, b, tau):
+    # a delay loop with a gain far above one: |h| = |b|/|s + a| stays above 2 up to |b|/2,
+    # where e^{-s tau} has turned b tau / (4 pi) times; the bands count that stretch
+    # without sampling every turn. The independent count: the Lambert W branches.
+    expected = _lambert_count(a, b, tau)
+    assert expected >= 4
+    assert count_rhp_zeros(_scalar(a, b, tau))[0] == expected

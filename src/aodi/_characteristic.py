@@ -24,7 +24,6 @@ __all__ = [
     "characteristic_log_derivative",
     "characteristic_values",
     "newton_roots",
-    "refined_phase",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -411,14 +410,92 @@ def _phi_at(
     return value
 
 
+#: A band point where ``|h e|`` is not above this breaks the band's premise (see
+#: :func:`refined_turn`); the caller then counts without bands.
+BAND_BROKEN = 5
+#: The premise of a high band: ``|h|`` above this at every point evaluated in it.
+BAND_MIN_GAIN = 1.25
+#: The premise of a low band: ``|h|`` below this at every point evaluated in it.
+BAND_MAX_GAIN = 0.8
+#: Interval modes of :func:`refined_turn`: ``Phi`` itself, or through a high or a low band.
+DIRECT, HIGH, LOW = 0, 1, 2
+
+
 @numba.njit(cache=True, nogil=True)
-def _refined_phase(
+def _band_at(
+    mat: ComplexArray,
+    x: ComplexArray,
+    pivots: NDArray[np.int64],
+    a: FloatArray,
+    b_z: FloatArray,
+    c_z: FloatArray,
+    d_zz: FloatArray,
+    tau: float,
+    w: float,
+    w0: float,
+    n: int,
+    high: bool,
+) -> tuple[complex, complex, complex, float]:  # pragma: no cover - compiled
+    """For one delay channel at ``s = j w`` (``chi = det(s I - a) (1 - h e)``, ``h = d_zz +
+    c_z (s I - a)^-1 b_z``, ``e = exp(-s tau)``): in a *high* band ``R = -det(s I - a) h /
+    (s + w0)^n`` and ``F = (1 - h e)/(-h e)`` (``Phi = R e F``), in a low one ``R0 = det(s I
+    - a) / (s + w0)^n`` and ``1 - h e`` (``Phi = R0 (1 - h e)``); then ``Phi`` and ``|h|``."""
+    nn = a.shape[0]
+    s = 1j * w
+    for i in range(nn):
+        for j in range(nn):
+            mat[i, j] = -a[i, j]
+        mat[i, i] += s
+        x[i] = b_z[i, 0]
+    det_a = _dense_lu(mat, pivots)
+    if det_a == 0:
+        return 0j, 0j, 0j, np.nan
+    for i in range(nn):  # x = (s I - a)^-1 b_z: P, L, then U
+        p = pivots[i]
+        if p != i:
+            x[i], x[p] = x[p], x[i]
+    for i in range(nn):
+        v = x[i]
+        for q in range(i):
+            v -= mat[i, q] * x[q]
+        x[i] = v
+    for i in range(nn - 1, -1, -1):
+        v = x[i]
+        for q in range(i + 1, nn):
+            v -= mat[i, q] * x[q]
+        x[i] = v / mat[i, i]
+    h = d_zz[0, 0] + 0j
+    for q in range(nn):
+        h += c_z[0, q] * x[q]
+    e = np.exp(-s * tau)
+    r0 = det_a + 0j
+    base = s + w0
+    for _ in range(n):
+        r0 /= base
+    he = h * e
+    g1 = 1.0 - he
+    if high:  # R = -det(s I - a) h / (s + w0)^n and F = (1 - h e) / (-h e)
+        f = g1 / (-he) if he != 0 else 0j
+        return -r0 * h, f, r0 * g1, abs(h)
+    return r0, g1, r0 * g1, abs(h)  # R0 = det(s I - a) / (s + w0)^n and 1 - h e
+
+
+@numba.njit(cache=True, nogil=True)
+def _premise(gain: float, high: bool) -> bool:  # pragma: no cover - compiled
+    """``|h|`` above :data:`BAND_MIN_GAIN` in a high band, below :data:`BAND_MAX_GAIN` in a
+    low one (False for NaN)."""
+    return gain > BAND_MIN_GAIN if high else gain < BAND_MAX_GAIN
+
+
+@numba.njit(cache=True, nogil=True)
+def _refined_turn(
     a: FloatArray,
     b_z: FloatArray,
     c_z: FloatArray,
     d_zz: FloatArray,
     taus: FloatArray,
     grid: FloatArray,
+    band: NDArray[np.int8],
     w0: float,
     n: int,
     max_step: float,
@@ -427,73 +504,140 @@ def _refined_phase(
     max_depth: int,
     out_w: FloatArray,
     out_v: ComplexArray,
-) -> tuple[int, int, float]:  # pragma: no cover - compiled; covered through refined_phase
-    """``Phi`` on *grid*, every interval bisected until ``Phi``'s phase turns by at most
-    *max_step* across it (see :func:`refined_phase`); returns the status, the number of
-    points written and, for a failure, the frequency where it happened."""
+) -> tuple[int, int, float, float]:  # pragma: no cover - compiled; covered through refined_turn
+    """``Phi`` on *grid*, every interval bisected until the phase turns by at most *max_step*
+    across it, and the total turn, the intervals flagged in *band* counted through ``R``
+    (see :func:`refined_turn`); returns the status, the number of points written, the
+    frequency of a failure and the turn."""
     nn, k = b_z.shape
     mat = np.empty((nn + k, nn + k), dtype=np.complex128)
+    mat_a = np.empty((nn, nn), dtype=np.complex128)
+    x = np.empty(nn, dtype=np.complex128)
     e = np.empty(k, dtype=np.complex128)
     pivots = np.empty(nn + k, dtype=np.int64)
+    tau = taus[0] if k else 0.0
     cap = out_w.size
     stack_w = np.empty((max_depth + 2, 2))
-    stack_v = np.empty((max_depth + 2, 2), dtype=np.complex128)
+    stack_v = np.empty((max_depth + 2, 2), dtype=np.complex128)  # Phi or R
+    stack_f = np.empty((max_depth + 2, 2), dtype=np.complex128)  # F (bands)
     stack_d = np.empty(max_depth + 2, dtype=np.int64)
-    left_v = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, grid[0], w0, n)
-    if left_v == 0:
-        return AXIS_ZERO, 0, grid[0]
-    out_w[0], out_v[0] = grid[0], left_v
-    count = 1
-    for i in range(1, grid.size):
-        right_v = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, grid[i], w0, n)
-        top = 0
-        stack_w[0, 0], stack_w[0, 1] = grid[i - 1], grid[i]
-        stack_v[0, 0], stack_v[0, 1] = left_v, right_v
+    total = 0.0
+    count = 0
+    vr, fr, pr = 0j, 0j, 0j
+    for i in range(grid.size - 1):
+        wl, wr = grid[i], grid[i + 1]
+        mode = band[i]
+        in_band = mode != DIRECT
+        high = mode == HIGH
+        same = i > 0 and band[i - 1] == mode  # the last interval's right end is this left
+        if in_band:
+            if same:
+                vl, fl, pl = vr, fr, pr
+            else:
+                vl, fl, pl, gl = _band_at(mat_a, x, pivots, a, b_z, c_z, d_zz, tau, wl, w0,
+                                          n, high)  # fmt: skip
+                if not _premise(gl, high):
+                    return BAND_BROKEN, count, wl, total
+            vr, fr, pr, gr = _band_at(mat_a, x, pivots, a, b_z, c_z, d_zz, tau, wr, w0, n,
+                                      high)  # fmt: skip
+            if not _premise(gr, high):
+                return BAND_BROKEN, count, wr, total
+        else:
+            vl = vr if same else _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wl, w0, n)
+            vr = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wr, w0, n)
+            pl, pr, fl, fr = vl, vr, 0j, 0j
+        if i == 0:
+            if pl == 0:
+                return AXIS_ZERO, 0, wl, total
+            out_w[0], out_v[0] = wl, pl
+            count = 1
+        stack_w[0, 0], stack_w[0, 1] = wl, wr
+        stack_v[0, 0], stack_v[0, 1] = vl, vr
+        stack_f[0, 0], stack_f[0, 1] = fl, fr
         stack_d[0] = 0
         top = 1
         while top > 0:  # depth first, left half first: points come out sorted
             top -= 1
-            wl, wr = stack_w[top, 0], stack_w[top, 1]
-            vl, vr = stack_v[top, 0], stack_v[top, 1]
+            a_w, b_w = stack_w[top, 0], stack_w[top, 1]
+            va, vb = stack_v[top, 0], stack_v[top, 1]
+            fa, fb = stack_f[top, 0], stack_f[top, 1]
             depth = stack_d[top]
-            if vr == 0:
-                return AXIS_ZERO, count, wr
-            q = vr / vl
-            turn = abs(np.arctan2(q.imag, q.real))
-            if not turn > max_step:  # resolved (or not finite: reported by the caller)
+            if vb == 0:
+                return AXIS_ZERO, count, b_w, total
+            q = vb / va
+            turn = np.arctan2(q.imag, q.real)
+            if not abs(turn) > max_step:  # resolved (or not finite: reported by the caller)
                 if count >= cap:
-                    return TOO_MANY, count, wr
-                out_w[count], out_v[count] = wr, vr
+                    return TOO_MANY, count, b_w, total
+                if high:  # R's turn, the delay's -tau dw, and F's (|arg F| < pi/2)
+                    total += turn - tau * (b_w - a_w)
+                    total += np.arctan2(fb.imag, fb.real) - np.arctan2(fa.imag, fa.real)
+                    out_v[count] = vb * np.exp(-1j * b_w * tau) * fb
+                elif in_band:  # R0's turn and that of 1 - h e (|arg(1 - h e)| < pi/2)
+                    total += turn
+                    total += np.arctan2(fb.imag, fb.real) - np.arctan2(fa.imag, fa.real)
+                    out_v[count] = vb * fb
+                else:
+                    total += turn
+                    out_v[count] = vb
+                out_w[count] = b_w
                 count += 1
                 continue
-            if wr - wl < noise_width * max(wr, lo):
-                return TOO_NARROW, count, wr
+            if b_w - a_w < noise_width * max(b_w, lo):
+                return TOO_NARROW, count, b_w, total
             if depth >= max_depth:
-                return TOO_DEEP, count, wr
-            wm = 0.5 * (wl + wr)
-            vm = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wm, w0, n)
-            stack_w[top, 0], stack_w[top, 1] = wm, wr  # the right half, done second
-            stack_v[top, 0], stack_v[top, 1] = vm, vr
+                return TOO_DEEP, count, b_w, total
+            wm = 0.5 * (a_w + b_w)
+            if in_band:
+                vm, fm, _, gm = _band_at(mat_a, x, pivots, a, b_z, c_z, d_zz, tau, wm, w0, n,
+                                         high)  # fmt: skip
+                if not _premise(gm, high):
+                    return BAND_BROKEN, count, wm, total
+            else:
+                vm = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wm, w0, n)
+                fm = 0j
+            stack_w[top, 0], stack_w[top, 1] = wm, b_w  # the right half, done second
+            stack_v[top, 0], stack_v[top, 1] = vm, vb
+            stack_f[top, 0], stack_f[top, 1] = fm, fb
             stack_d[top] = depth + 1
             top += 1
-            stack_w[top, 0], stack_w[top, 1] = wl, wm
-            stack_v[top, 0], stack_v[top, 1] = vl, vm
+            stack_w[top, 0], stack_w[top, 1] = a_w, wm
+            stack_v[top, 0], stack_v[top, 1] = va, vm
+            stack_f[top, 0], stack_f[top, 1] = fa, fm
             stack_d[top] = depth + 1
             top += 1
-        left_v = right_v
-    return REFINED, count, 0.0
+    return REFINED, count, 0.0, total
 
 
-def refined_phase(
+def refined_turn(
     a: FloatArray, b_z: FloatArray, c_z: FloatArray, d_zz: FloatArray, taus: FloatArray,
-    grid: FloatArray, *, w0: float, n: int, max_step: float, noise_width: float, lo: float,
-    max_depth: int, max_points: int,
-) -> tuple[int, FloatArray, ComplexArray, float]:  # fmt: skip
+    grid: FloatArray, band: NDArray[np.int8], *, w0: float, n: int, max_step: float,
+    noise_width: float, lo: float, max_depth: int, max_points: int,
+) -> tuple[int, FloatArray, ComplexArray, float, float]:  # fmt: skip
     """``Phi(j w) = chi(j w) / (j w + w0)^n`` on *grid*, each interval bisected in compiled
-    code until the phase of ``Phi`` turns by at most *max_step* across it.
+    code until the phase of ``Phi`` turns by at most *max_step* across it (depth first, left
+    half first: the points come out sorted), and the total continuous turn of ``Phi``;
+    the intervals flagged in *band* (one delay channel only) are counted without resolving
+    the delay.
 
-    The refinement of :func:`aodi.analysis._argument.argument_principle`, done interval by
-    interval (depth first) instead of in rounds over the whole grid: the same final points.
+    With one channel ``chi = det(s I - A) (1 - h e)``, ``h = H_zz``, ``e = exp(-s tau)``:
+
+    * where ``|h| > 1`` (a :data:`HIGH` band), ``1 - h e = -h e F`` with ``F = 1 - 1/(h e)``
+      in the disc of radius ``1/|h|`` around 1, so ``|arg F| < pi/2`` and ``F`` never turns
+      around the origin: the turn of ``Phi`` is that of the rational ``R = -det(s I - A) h
+      / (s + w0)^n``, plus ``-tau dw`` from ``e``, plus the change of ``arg F`` between the
+      ends;
+    * where ``|h| < 1`` (a :data:`LOW` band), ``1 - h e`` stays in the disc of radius ``|h|``
+      around 1: the turn of ``Phi`` is that of ``R0 = det(s I - A) / (s + w0)^n`` plus the
+      change of ``arg(1 - h e)`` between the ends.
+
+    ``R`` and ``R0`` are bisected until each step turns at most *max_step*, as ``Phi``
+    elsewhere; only where ``|h|`` is near 1 must the delay's rotation be sampled. A loop
+    whose gain around the delay stays high up to frequencies where the delay turns
+    thousands of times is then counted without sampling every turn. Every point evaluated
+    in a band must have ``|h|`` above :data:`BAND_MIN_GAIN` (high) or below
+    :data:`BAND_MAX_GAIN` (low), else the status is :data:`BAND_BROKEN` (the caller counts
+    again without bands).
 
     Parameters
     ----------
@@ -503,6 +647,9 @@ def refined_phase(
         The channels' delays.
     grid : ndarray
         Sorted frequencies (rad/s).
+    band : ndarray of int
+        Per interval of *grid* (``grid.size - 1``): :data:`DIRECT`, :data:`HIGH` or
+        :data:`LOW`.
     w0 : float
         The normalisation's corner.
     n : int
@@ -523,27 +670,35 @@ def refined_phase(
     -------
     status : int
         :data:`REFINED`, or why not: :data:`AXIS_ZERO` (``Phi`` vanished), :data:`TOO_NARROW`,
-        :data:`TOO_DEEP` or :data:`TOO_MANY`.
+        :data:`TOO_DEEP`, :data:`TOO_MANY` or :data:`BAND_BROKEN`.
     omega, phi : ndarray
-        The refined grid and ``Phi`` on it (as far as it got).
+        The refined grid and ``Phi`` on it.
     where : float
         The frequency of a failure.
+    total : float
+        The continuous turn of ``Phi`` from the first to the last point (rad).
 
     Examples
     --------
-    >>> a, b, c = np.array([[-1.0]]), np.array([[0.5]]), np.array([[1.0]])
-    >>> status, w, phi, _ = refined_phase(a, b, c, np.zeros((1, 1)), np.ones(1),
-    ...     np.array([0.0, 10.0]), w0=1.0, n=1, max_step=np.pi / 8, noise_width=1e-9,
-    ...     lo=1e-3, max_depth=40, max_points=1000)
-    >>> status, bool(np.all(np.abs(np.angle(phi[1:] / phi[:-1])) <= np.pi / 8))
-    (0, True)
+    >>> a, b, c = np.array([[-1.0]]), np.array([[20.0]]), np.array([[1.0]])
+    >>> grid = np.linspace(0.0, 10.0, 2001)             # chi = s + 1 - 20 exp(-s)
+    >>> kw = dict(w0=1.0, n=1, max_step=np.pi / 8, noise_width=1e-9, lo=1e-3, max_depth=40,
+    ...           max_points=10**5)
+    >>> *_, full = refined_turn(a, b, c, np.zeros((1, 1)), np.ones(1), grid,
+    ...                         np.zeros(2000, dtype=np.int8), **kw)
+    >>> band = np.zeros(2000, dtype=np.int8)     # |h| = 20/|jw + 1|: above 4 up to w = 4.9
+    >>> band[:900] = HIGH
+    >>> *_, banded = refined_turn(a, b, c, np.zeros((1, 1)), np.ones(1), grid, band, **kw)
+    >>> bool(abs(full - banded) < 1e-9)
+    True
     """
     out_w = np.empty(int(max_points))
     out_v = np.empty(int(max_points), dtype=np.complex128)
     a_, b_, c_, d_, t_ = (np.ascontiguousarray(x, dtype=np.float64)
                           for x in (a, b_z, c_z, d_zz, taus))  # fmt: skip
-    status, count, where = _refined_phase(
-        a_, b_, c_, d_, t_, np.ascontiguousarray(grid, dtype=np.float64), float(w0), int(n),
-        float(max_step), float(noise_width), float(lo), int(max_depth), out_w, out_v,
+    status, count, where, total = _refined_turn(
+        a_, b_, c_, d_, t_, np.ascontiguousarray(grid, dtype=np.float64),
+        np.ascontiguousarray(band, dtype=np.int8), float(w0), int(n), float(max_step),
+        float(noise_width), float(lo), int(max_depth), out_w, out_v,
     )  # fmt: skip
-    return int(status), out_w[:count].copy(), out_v[:count].copy(), float(where)
+    return int(status), out_w[:count].copy(), out_v[:count].copy(), float(where), float(total)

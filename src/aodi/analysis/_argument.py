@@ -10,7 +10,7 @@ resolves the system's corners and its delay up to where the gain around the
 delay has rolled off (:data:`POINTS_PER_DECADE`, :data:`DELAY_GRID_LEVEL`,
 :data:`DELAY_GRID_FACTOR`), and is bisected until every step turns less than
 :data:`MAX_PHASE_STEP`; for a delayed system the evaluation and the bisection run in
-compiled code (:func:`aodi._characteristic.refined_phase`). Counting a delayed system's
+compiled code (:func:`aodi._characteristic.refined_turn`). Counting a delayed system's
 modes in ``Re s > sigma`` is the same count on :meth:`aodi.delay.DelayedSystem.shifted`.
 """
 
@@ -22,7 +22,17 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .._characteristic import AXIS_ZERO, TOO_DEEP, TOO_MANY, TOO_NARROW, refined_phase
+from .._characteristic import (
+    AXIS_ZERO,
+    BAND_BROKEN,
+    DIRECT,
+    HIGH,
+    LOW,
+    TOO_DEEP,
+    TOO_MANY,
+    TOO_NARROW,
+    refined_turn,
+)
 from ..delay import DelayedSystem
 from ..errors import AxisZeroError, NumericalError
 from ..limits import check_limit, current_limits
@@ -178,13 +188,14 @@ def mode_contour(system: Loop | System) -> Contour:
         models = [sys]
     if sys.is_rational:
         return _contour(sys.characteristic, sys.n_states, models, system=sys)
+    gain = _delay_channel_gain(sys)
     top = rolloff_frequency(
-        _delay_channel_gain(sys), models, level=DELAY_GRID_LEVEL, extend=True,
-        points=ROLLOFF_POINTS, at_corners=True, factor=DELAY_GRID_FACTOR,
+        gain, models, level=DELAY_GRID_LEVEL, extend=True, points=ROLLOFF_POINTS,
+        at_corners=True, factor=DELAY_GRID_FACTOR,
     )  # fmt: skip
     return _contour(
         sys.characteristic, sys.n_states, models, delay=max(sys.delays), delay_until=top,
-        system=sys,
+        system=sys, gain=gain if sys.n_delay == 1 else None,
     )  # fmt: skip
 
 
@@ -277,9 +288,12 @@ def _contour(
     delay_until: float | None = None,
     scale: Callable[[NDArray[np.complex128]], NDArray[np.float64]] | None = None,
     system: DelayedSystem | None = None,
+    gain: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
 ) -> Contour:
     """The argument principle's samples and count; *system* (whose characteristic function
-    *chi* is) refines them in compiled code."""
+    *chi* is) refines them in compiled code, and with *gain* (``|H_zz|`` of its one delay
+    channel) counts the bands where that gain stays high without resolving the delay
+    (:func:`aodi._characteristic.refined_turn`)."""
     lo, hi = frequency_span(models)
     w0 = max(float(np.sqrt(lo * hi)) * 1e-2, 1e-3)
 
@@ -287,14 +301,21 @@ def _contour(
         s = (1j * w).astype(np.complex128)
         return np.asarray(chi(s) / (s + w0) ** n, dtype=np.complex128)
 
-    grid = frequency_grid(
-        models, delay=delay, delay_until=delay_until, points_per_decade=POINTS_PER_DECADE
-    )
-    w = np.concatenate([[0.0], grid])
-    if system is not None:
-        w, values = _refined(system, w, w0=w0, n=n, lo=lo)
+    total: float | None = None
+    if system is not None and gain is not None and delay > 0:
+        grid, band = _banded_grid(models, delay, delay_until, gain)
+        w = np.concatenate([[0.0], grid])
+        band = np.concatenate([[DIRECT], band]).astype(np.int8)
+        w, values, total = _refined(system, w, w0=w0, n=n, lo=lo, band=band)
     else:
-        w, values = _bisected(phi, w, lo=lo)
+        grid = frequency_grid(
+            models, delay=delay, delay_until=delay_until, points_per_decade=POINTS_PER_DECADE
+        )
+        w = np.concatenate([[0.0], grid])
+        if system is not None:
+            w, values, total = _refined(system, w, w0=w0, n=n, lo=lo)
+        else:
+            w, values = _bisected(phi, w, lo=lo)
     min_abs = float(np.min(np.abs(values)))
     if min_abs == 0.0:
         raise AxisZeroError("the characteristic function vanishes on the imaginary axis")
@@ -304,7 +325,8 @@ def _contour(
     if scale is not None:
         s_all = (1j * w).astype(np.complex128)
         rel = float(np.min(np.abs(chi(s_all)) / np.maximum(scale(s_all), np.finfo(float).tiny)))
-    total = float(np.sum(np.angle(values[1:] / values[:-1])))
+    if total is None:
+        total = float(np.sum(np.angle(values[1:] / values[:-1])))
     # Beyond the grid, Phi stays within a half-plane around its limit (checked on a
     # tail grid); the remaining turn is below pi/2, so rounding is exact.
     tail = phi(np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 3, 400))
@@ -363,16 +385,27 @@ def _bisected(
 
 
 def _refined(
-    system: DelayedSystem, w: NDArray[np.float64], *, w0: float, n: int, lo: float
-) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+    system: DelayedSystem,
+    w: NDArray[np.float64],
+    *,
+    w0: float,
+    n: int,
+    lo: float,
+    band: NDArray[np.int8] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.complex128], float]:
     """:func:`_bisected` for a delayed system's ``Phi``, in compiled code
-    (:func:`aodi._characteristic.refined_phase`), with the same errors."""
+    (:func:`aodi._characteristic.refined_turn`), with the same errors; and the total turn.
+    The intervals flagged in *band* are counted without resolving the delay; should one
+    of them break the premise, the grid is counted again without bands."""
     a, _, b_z, _, c_z, _, _, _, d_zz = system._blocks()
-    status, omega, values, where = refined_phase(
-        a, b_z, c_z, d_zz, np.asarray(system.delays), w, w0=w0, n=n,
+    flags = np.zeros(w.size - 1, dtype=np.int8) if band is None else band
+    status, omega, values, where, total = refined_turn(
+        a, b_z, c_z, d_zz, np.asarray(system.delays), w, flags, w0=w0, n=n,
         max_step=MAX_PHASE_STEP, noise_width=NOISE_WIDTH, lo=lo,
         max_depth=MAX_REFINE_ROUNDS, max_points=current_limits().max_frequency_points,
     )  # fmt: skip
+    if status == BAND_BROKEN:  # |H_zz| dipped inside a band: the full delay grid there
+        return _refined(system, _with_delay_points(w, flags, system), w0=w0, n=n, lo=lo)
     if status == AXIS_ZERO:
         raise AxisZeroError("the characteristic function vanishes on the imaginary axis")
     if status == TOO_NARROW:
@@ -394,4 +427,81 @@ def _refined(
             "on or within rounding of the line, or a characteristic function that rounding "
             "dominates)",
         )  # fmt: skip
-    return omega, values
+    return omega, values, total
+
+
+#: Where ``|H_zz|`` of a single delay channel is at least BAND_HIGH, or at most BAND_LOW, on
+#: consecutive points of the logarithmic grid, the argument principle counts without
+#: resolving the delay (a band; :func:`aodi._characteristic.refined_turn`, which checks
+#: ``|H_zz| > 1.25`` or ``< 0.8`` at every point it evaluates there): the delay's rotation
+#: is sampled only where the gain around it is near 1.
+BAND_HIGH = 2.0
+BAND_LOW = 0.5
+
+
+def _linear_points(
+    delay: float, top: float | None, gaps: list[tuple[float, float]]
+) -> NDArray[np.float64]:
+    """The delay grid's points ``k pi / (16 delay)`` up to *top* that lie inside *gaps*
+    (closed intervals). The point limit is checked on the whole delay grid, as
+    :func:`~aodi.analysis._grid.frequency_grid` does: the bands make a count cheaper, not
+    one possible that the limit refuses (a loop whose gain around the delay stays near 1
+    over decades has modes crowding the axis, and its count is given up as before)."""
+    step = np.pi / (16.0 * delay)
+    reach = top if top is not None else 0.0
+    check_limit(
+        "max_frequency_points", reach / step + 1,
+        f"resolving the {delay:g} s delay up to {reach:.3g} rad/s (a point every "
+        f"{step:.3g} rad/s)",
+    )  # fmt: skip
+    last = int(reach / step + 1)
+    ranges = []
+    for g_lo, g_hi in gaps:
+        k0 = max(1, int(np.ceil(g_lo / step)))
+        k1 = last if not np.isfinite(g_hi) else min(last, int(np.floor(g_hi / step)))
+        if k1 >= k0:
+            ranges.append((k0, k1))
+    if not ranges:
+        return np.zeros(0)
+    return np.concatenate([np.arange(k0, k1 + 1) * step for k0, k1 in ranges])
+
+
+def _banded_grid(
+    models: list[Model],
+    delay: float,
+    top: float | None,
+    gain: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+) -> tuple[NDArray[np.float64], NDArray[np.int8]]:
+    """The argument principle's grid with the delay resolved only outside the bands where
+    *gain* stays at :data:`BAND_HIGH` or more, or :data:`BAND_LOW` or less, and the mode of
+    each interval (:data:`aodi._characteristic.DIRECT`, ``HIGH`` or ``LOW``)."""
+    base = frequency_grid(models, delay_until=top, points_per_decade=POINTS_PER_DECADE)
+    with np.errstate(invalid="ignore", over="ignore"):
+        g = gain(base)
+    kind = np.where(g >= BAND_HIGH, HIGH, np.where(g <= BAND_LOW, LOW, DIRECT))
+    bands: list[tuple[float, float, int]] = []
+    i = 0
+    while i < base.size:
+        j = i
+        while j + 1 < base.size and kind[j + 1] == kind[i]:
+            j += 1
+        if kind[i] != DIRECT and j > i:
+            bands.append((float(base[i]), float(base[j]), int(kind[i])))
+        i = j + 1
+    edges = [0.0] + [x for b in bands for x in b[:2]] + [np.inf]
+    gaps = [(edges[2 * q], edges[2 * q + 1]) for q in range(len(bands) + 1)]
+    grid = np.unique(np.concatenate([base, _linear_points(delay, top, gaps)]))
+    modes = np.full(grid.size - 1, DIRECT, dtype=np.int8)
+    for b_lo, b_hi, mode in bands:
+        modes[(grid[:-1] >= b_lo) & (grid[1:] <= b_hi)] = mode
+    return grid, modes
+
+
+def _with_delay_points(
+    w: NDArray[np.float64], modes: NDArray[np.int8], system: DelayedSystem
+) -> NDArray[np.float64]:
+    """*w* with the delay grid filled into its band intervals (the bands given up)."""
+    delay = max(system.delays)
+    runs = [(float(w[i]), float(w[i + 1])) for i in np.flatnonzero(modes != DIRECT)]
+    extra = _linear_points(delay, float(w[-1]), runs) if runs else np.zeros(0)
+    return np.unique(np.concatenate([w, extra]))
