@@ -189,14 +189,38 @@ def mode_contour(system: Loop | System) -> Contour:
     if sys.is_rational:
         return _contour(sys.characteristic, sys.n_states, models, system=sys)
     gain = _delay_channel_gain(sys)
-    top = rolloff_frequency(
-        gain, models, level=DELAY_GRID_LEVEL, extend=True, points=ROLLOFF_POINTS,
-        at_corners=True, factor=DELAY_GRID_FACTOR,
-    )  # fmt: skip
+    if sys.n_delay == 1:  # the rolloff sought on the bands' own grid: one evaluation for both
+        gain = _last_kept(gain)
+        base = frequency_grid(models, points_per_decade=POINTS_PER_DECADE)
+        top = rolloff_frequency(
+            gain, models, level=DELAY_GRID_LEVEL, extend=True, factor=DELAY_GRID_FACTOR,
+            samples=base,
+        )  # fmt: skip
+    else:
+        top = rolloff_frequency(
+            gain, models, level=DELAY_GRID_LEVEL, extend=True, points=ROLLOFF_POINTS,
+            at_corners=True, factor=DELAY_GRID_FACTOR,
+        )  # fmt: skip
     return _contour(
         sys.characteristic, sys.n_states, models, delay=max(sys.delays), delay_until=top,
         system=sys, gain=gain if sys.n_delay == 1 else None,
     )  # fmt: skip
+
+
+def _last_kept(
+    f: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
+    """*f*, its last result kept for a call on the same points."""
+    last: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+
+    def kept(w: NDArray[np.float64]) -> NDArray[np.float64]:
+        if last and last[0][0].shape == w.shape and np.array_equal(last[0][0], w):
+            return last[0][1]
+        out = f(w)
+        last[:] = [(np.array(w, copy=True), out)]
+        return out
+
+    return kept
 
 
 def count_rhp_zeros(system: Loop | System) -> tuple[int, float]:
@@ -479,15 +503,10 @@ def _banded_grid(
     with np.errstate(invalid="ignore", over="ignore"):
         g = gain(base)
     kind = np.where(g >= BAND_HIGH, HIGH, np.where(g <= BAND_LOW, LOW, DIRECT))
-    bands: list[tuple[float, float, int]] = []
-    i = 0
-    while i < base.size:
-        j = i
-        while j + 1 < base.size and kind[j + 1] == kind[i]:
-            j += 1
-        if kind[i] != DIRECT and j > i:
-            bands.append((float(base[i]), float(base[j]), int(kind[i])))
-        i = j + 1
+    starts = np.flatnonzero(np.diff(kind, prepend=-1))  # runs of one kind
+    ends = np.append(starts[1:] - 1, base.size - 1)
+    bands = [(float(base[i]), float(base[j]), int(kind[i]))
+             for i, j in zip(starts, ends, strict=True) if kind[i] != DIRECT and j > i]  # fmt: skip
     edges = [0.0] + [x for b in bands for x in b[:2]] + [np.inf]
     gaps = [(edges[2 * q], edges[2 * q + 1]) for q in range(len(bands) + 1)]
     grid = np.unique(np.concatenate([base, _linear_points(delay, top, gaps)]))

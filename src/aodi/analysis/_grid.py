@@ -95,6 +95,7 @@ def rolloff_frequency(
     extend: bool = False,
     points: int = 2001,
     at_corners: bool = False,
+    samples: NDArray[np.float64] | None = None,
 ) -> float:
     """*factor* times the highest frequency where ``magnitude(w) >= level``.
 
@@ -105,13 +106,16 @@ def rolloff_frequency(
     :data:`MAX_EXTENSION` times the span's top): a loop with a large gain rolls
     off late, and a count of its unstable modes must look that far. The span is sampled on
     *points* logarithmic points, with *at_corners* at the models' corner frequencies too
-    (where a resonance peaks, however narrow).
+    (where a resonance peaks, however narrow); or on *samples* (sorted, spanning it) instead.
     """
     models = list(models)
     lo, hi = frequency_span(models)
-    w = np.logspace(np.log10(lo), np.log10(hi), points)
-    if at_corners:
-        w = np.unique(np.concatenate([w, characteristic_frequencies(models)]))
+    if samples is not None:
+        w = np.asarray(samples, dtype=np.float64)
+    else:
+        w = np.logspace(np.log10(lo), np.log10(hi), points)
+        if at_corners:
+            w = np.unique(np.concatenate([w, characteristic_frequencies(models)]))
     mag = magnitude(w)
     ceiling = hi * MAX_EXTENSION
     while extend and mag[-1] >= level and w[-1] < ceiling:
