@@ -97,6 +97,28 @@ def _dense_lu(mat: ComplexArray, pivots: NDArray[np.int64]) -> complex:  # pragm
 
 
 @numba.njit(cache=True, nogil=True)
+def _lu_solve(
+    mat: ComplexArray, pivots: NDArray[np.int64], y: ComplexArray
+) -> None:  # pragma: no cover - compiled
+    """``y = A^-1 y`` in place, ``A`` factored by :func:`_dense_lu` into *mat*, *pivots*."""
+    size = y.size
+    for i in range(size):  # P, then L (unit lower), then U
+        p = pivots[i]
+        if p != i:
+            y[i], y[p] = y[p], y[i]
+    for i in range(size):
+        v = y[i]
+        for q in range(i):
+            v -= mat[i, q] * y[q]
+        y[i] = v
+    for i in range(size - 1, -1, -1):
+        v = y[i]
+        for q in range(i + 1, size):
+            v -= mat[i, q] * y[q]
+        y[i] = v / mat[i, i]
+
+
+@numba.njit(cache=True, nogil=True)
 def _characteristic_points(
     a: FloatArray,
     b_z: FloatArray,
@@ -150,20 +172,7 @@ def _log_derivative_at(
                 y[i] = b_z[i, j] * te
             for i in range(k):
                 y[n + i] = d_zz[i, j] * te
-        for i in range(size):  # P, then L (unit lower)
-            p = pivots[i]
-            if p != i:
-                y[i], y[p] = y[p], y[i]
-        for i in range(size):
-            v = y[i]
-            for q in range(i):
-                v -= mat[i, q] * y[q]
-            y[i] = v
-        for i in range(size - 1, col - 1, -1):  # U, as far up as row col
-            v = y[i]
-            for q in range(i + 1, size):
-                v -= mat[i, q] * y[q]
-            y[i] = v / mat[i, i]
+        _lu_solve(mat, pivots, y)
         acc += y[col]
     return acc
 
@@ -450,20 +459,7 @@ def _band_at(
     det_a = _dense_lu(mat, pivots)
     if det_a == 0:
         return 0j, 0j, 0j, np.nan
-    for i in range(nn):  # x = (s I - a)^-1 b_z: P, L, then U
-        p = pivots[i]
-        if p != i:
-            x[i], x[p] = x[p], x[i]
-    for i in range(nn):
-        v = x[i]
-        for q in range(i):
-            v -= mat[i, q] * x[q]
-        x[i] = v
-    for i in range(nn - 1, -1, -1):
-        v = x[i]
-        for q in range(i + 1, nn):
-            v -= mat[i, q] * x[q]
-        x[i] = v / mat[i, i]
+    _lu_solve(mat, pivots, x)  # x = (s I - a)^-1 b_z
     h = d_zz[0, 0] + 0j
     for q in range(nn):
         h += c_z[0, q] * x[q]
@@ -485,6 +481,51 @@ def _premise(gain: float, high: bool) -> bool:  # pragma: no cover - compiled
     """``|h|`` above :data:`BAND_MIN_GAIN` in a high band, below :data:`BAND_MAX_GAIN` in a
     low one (False for NaN)."""
     return gain > BAND_MIN_GAIN if high else gain < BAND_MAX_GAIN
+
+
+@numba.njit(cache=True, nogil=True)
+def _sample(
+    mode: int,
+    mat: ComplexArray,
+    mat_a: ComplexArray,
+    x: ComplexArray,
+    e: ComplexArray,
+    pivots: NDArray[np.int64],
+    a: FloatArray,
+    b_z: FloatArray,
+    c_z: FloatArray,
+    d_zz: FloatArray,
+    taus: FloatArray,
+    w: float,
+    w0: float,
+    n: int,
+) -> tuple[complex, complex, complex, bool]:  # pragma: no cover - compiled
+    """At ``j w``, for an interval of *mode*: the function bisected (``Phi``, ``R`` or
+    ``R0``), the band's bounded factor (``F`` or ``1 - h e``; 0 for :data:`DIRECT`), ``Phi``,
+    and whether the band's premise holds there (:func:`_band_at`)."""
+    if mode == DIRECT:
+        phi = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, w, w0, n)
+        return phi, 0j, phi, True
+    high = mode == HIGH
+    v, f, phi, gain = _band_at(mat_a, x, pivots, a, b_z, c_z, d_zz, taus[0], w, w0, n, high)
+    return v, f, phi, _premise(gain, high)
+
+
+@numba.njit(cache=True, nogil=True)
+def _accepted(
+    mode: int, turn: float, tau: float, wa: float, wb: float, fa: complex, fb: complex,
+    vb: complex,
+) -> tuple[float, complex]:  # pragma: no cover - compiled  # fmt: skip
+    """The turn of ``Phi`` across a resolved interval ``[wa, wb]`` whose bisected function
+    turned by *turn*, and ``Phi(j wb)``: in a high band ``R``'s turn, the delay's
+    ``-tau dw`` and ``F``'s change (``|arg F| < pi/2``); in a low band ``R0``'s turn and the
+    change of ``arg(1 - h e)`` (below ``pi/2`` too)."""
+    if mode == DIRECT:
+        return turn, vb
+    bounded = np.arctan2(fb.imag, fb.real) - np.arctan2(fa.imag, fa.real)
+    if mode == HIGH:
+        return turn - tau * (wb - wa) + bounded, vb * np.exp(-1j * wb * tau) * fb
+    return turn + bounded, vb * fb
 
 
 @numba.njit(cache=True, nogil=True)
@@ -527,25 +568,17 @@ def _refined_turn(
     for i in range(grid.size - 1):
         wl, wr = grid[i], grid[i + 1]
         mode = band[i]
-        in_band = mode != DIRECT
-        high = mode == HIGH
-        same = i > 0 and band[i - 1] == mode  # the last interval's right end is this left
-        if in_band:
-            if same:
-                vl, fl, pl = vr, fr, pr
-            else:
-                vl, fl, pl, gl = _band_at(mat_a, x, pivots, a, b_z, c_z, d_zz, tau, wl, w0,
-                                          n, high)  # fmt: skip
-                if not _premise(gl, high):
-                    return BAND_BROKEN, count, wl, total
-            vr, fr, pr, gr = _band_at(mat_a, x, pivots, a, b_z, c_z, d_zz, tau, wr, w0, n,
-                                      high)  # fmt: skip
-            if not _premise(gr, high):
-                return BAND_BROKEN, count, wr, total
+        if i > 0 and band[i - 1] == mode:  # the last interval's right end is this left
+            vl, fl, pl = vr, fr, pr
         else:
-            vl = vr if same else _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wl, w0, n)
-            vr = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wr, w0, n)
-            pl, pr, fl, fr = vl, vr, 0j, 0j
+            vl, fl, pl, ok = _sample(mode, mat, mat_a, x, e, pivots, a, b_z, c_z, d_zz, taus,
+                                     wl, w0, n)  # fmt: skip
+            if not ok:
+                return BAND_BROKEN, count, wl, total
+        vr, fr, pr, ok = _sample(mode, mat, mat_a, x, e, pivots, a, b_z, c_z, d_zz, taus, wr,
+                                 w0, n)  # fmt: skip
+        if not ok:
+            return BAND_BROKEN, count, wr, total
         if i == 0:
             if pl == 0:
                 return AXIS_ZERO, 0, wl, total
@@ -569,18 +602,9 @@ def _refined_turn(
             if not abs(turn) > max_step:  # resolved (or not finite: reported by the caller)
                 if count >= cap:
                     return TOO_MANY, count, b_w, total
-                if high:  # R's turn, the delay's -tau dw, and F's (|arg F| < pi/2)
-                    total += turn - tau * (b_w - a_w)
-                    total += np.arctan2(fb.imag, fb.real) - np.arctan2(fa.imag, fa.real)
-                    out_v[count] = vb * np.exp(-1j * b_w * tau) * fb
-                elif in_band:  # R0's turn and that of 1 - h e (|arg(1 - h e)| < pi/2)
-                    total += turn
-                    total += np.arctan2(fb.imag, fb.real) - np.arctan2(fa.imag, fa.real)
-                    out_v[count] = vb * fb
-                else:
-                    total += turn
-                    out_v[count] = vb
-                out_w[count] = b_w
+                step, phi_b = _accepted(mode, turn, tau, a_w, b_w, fa, fb, vb)
+                total += step
+                out_w[count], out_v[count] = b_w, phi_b
                 count += 1
                 continue
             if b_w - a_w < noise_width * max(b_w, lo):
@@ -588,14 +612,10 @@ def _refined_turn(
             if depth >= max_depth:
                 return TOO_DEEP, count, b_w, total
             wm = 0.5 * (a_w + b_w)
-            if in_band:
-                vm, fm, _, gm = _band_at(mat_a, x, pivots, a, b_z, c_z, d_zz, tau, wm, w0, n,
-                                         high)  # fmt: skip
-                if not _premise(gm, high):
-                    return BAND_BROKEN, count, wm, total
-            else:
-                vm = _phi_at(mat, e, pivots, a, b_z, c_z, d_zz, taus, wm, w0, n)
-                fm = 0j
+            vm, fm, _, ok = _sample(mode, mat, mat_a, x, e, pivots, a, b_z, c_z, d_zz, taus,
+                                    wm, w0, n)  # fmt: skip
+            if not ok:
+                return BAND_BROKEN, count, wm, total
             stack_w[top, 0], stack_w[top, 1] = wm, b_w  # the right half, done second
             stack_v[top, 0], stack_v[top, 1] = vm, vb
             stack_f[top, 0], stack_f[top, 1] = fm, fb
