@@ -1,6 +1,6 @@
 """A two-cart campaign's rate: samples per second on one core and on the local cluster.
 
-Run:  python benchmarks/bench_campaign_rate.py [SAMPLES]     (default 1000)
+Run:  python benchmarks/bench_campaign_rate.py [SAMPLES] [REF]   (defaults 1000, 70776d9)
 
 The shipped campaign (examples/two_cart_campaign.toml: the carts over a box of springs
 and dampers, the 0.05 s actuator delay, 20 s at 1 ms). Printed:
@@ -12,12 +12,14 @@ and dampers, the 0.05 s actuator delay, 20 s at 1 ms). Printed:
   into a temporary folder (worker start-up included), samples per second, against twice
   the one-core rate (what the two workers could give).
 
-The same run on the code before issue 19 (measured on this machine, README): 39 ms a
-sample on one core (28-39 ms), 51 samples a second on the two workers.
+* the same one-core work on the code of REF (a temporary ``git worktree``, its ``src``
+  first on the path, the same virtual environment, in a fresh process), and the ratio.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -29,10 +31,41 @@ from aodi.campaign.evaluate import evaluate_chunk
 from aodi.loop import ClosedLoop
 
 ROOT = Path(__file__).resolve().parents[1]
+#: One core's rate on 200 samples, printed in ms a sample (run in a checkout's process).
+ONE_CORE = """
+import time
+from pathlib import Path
+from aodi.campaign import load_campaign
+from aodi.campaign.evaluate import evaluate_chunk
+spec = load_campaign(Path({path!r}))
+evaluate_chunk(spec, [0, 1])
+t0 = time.perf_counter()
+evaluate_chunk(spec, list(range(10, 210)))
+print((time.perf_counter() - t0) / 200)
+"""
 
 
-def main(n: int) -> None:
-    spec = load_campaign(ROOT / "examples" / "two_cart_campaign.toml")
+def _one_core_at(ref: str, config: Path) -> float:
+    """Seconds a sample on one core with the code of commit *ref*."""
+    with tempfile.TemporaryDirectory() as tmp:
+        old = Path(tmp) / "old"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "-q", "--detach", str(old),
+                        ref], check=True)  # fmt: skip
+        try:
+            env = dict(os.environ, PYTHONPATH=str(old / "src"))
+            code = ONE_CORE.format(path=str(config))
+            for _ in range(2):  # the first run compiles (or loads) that checkout's kernels
+                out = subprocess.run([sys.executable, "-c", code], check=True, env=env,
+                                     capture_output=True, text=True).stdout  # fmt: skip
+            return float(out.strip().splitlines()[-1])
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
+                           check=True)  # fmt: skip
+
+
+def main(n: int, ref: str) -> None:
+    config = ROOT / "examples" / "two_cart_campaign.toml"
+    spec = load_campaign(config)
     evaluate_chunk(spec, [0, 1])  # compiled code loaded, the design's realisations cached
     samples = list(range(10, 210))
     t0 = time.perf_counter()
@@ -58,7 +91,11 @@ def main(n: int) -> None:
           f"({rate / (2 / one):.0%} of twice the one-core rate)")  # fmt: skip
     for total in (1e5, 1e6):
         print(f"  {total:.0e} samples at that rate: {total / rate / 60:.1f} min")
+    former = _one_core_at(ref, config)
+    print(f"one core at {ref}: {former * 1e3:.1f} ms a sample; this checkout is "
+          f"{former / one:.2f}x faster")  # fmt: skip
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 1000)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 1000,
+         sys.argv[2] if len(sys.argv) > 2 else "70776d9")  # fmt: skip
