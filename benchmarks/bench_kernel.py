@@ -145,7 +145,8 @@ def cli() -> None:
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
     aodi = [sys.executable, "-m", "aodi.cli"]
     out = Path(tempfile.mkdtemp())
-    analyze = [*aodi, "analyze", str(ROOT / "examples" / "rohrs.toml")]
+    analyze = [*aodi, "analyze", str(ROOT / "examples" / "rohrs.toml"), "-o",
+               str(out / "rohrs.analysis.json")]  # not next to the example  # fmt: skip
     cold = _timed(analyze, env)
     warm = _timed(analyze, env)
     shutil.rmtree(cache)
