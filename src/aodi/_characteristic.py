@@ -549,7 +549,9 @@ def _refined_turn(
     """``Phi`` on *grid*, every interval bisected until the phase turns by at most *max_step*
     across it, and the total turn, the intervals flagged in *band* counted through ``R``
     (see :func:`refined_turn`); returns the status, the number of points written, the
-    frequency of a failure and the turn."""
+    frequency of a failure and the turn. One function on purpose: the bisection of each
+    interval as a compiled function of its own cost 4 % of a delayed verdict (a call per
+    interval; numba's IR inlining refuses it)."""
     nn, k = b_z.shape
     mat = np.empty((nn + k, nn + k), dtype=np.complex128)
     mat_a = np.empty((nn, nn), dtype=np.complex128)
