@@ -414,7 +414,9 @@ class AODIDesign:
                 "Stabilise the plant first (as the paper does for the two carts) and take Gp as "
                 "a model of the stabilised plant."
             )
-        factorise(gp)  # zeros on the imaginary axis are refused there
+        # zeros on the imaginary axis are refused there; the result is the cached
+        # factorisation (computed once, not again on first use)
+        self.__dict__["factorisation"] = factorise(gp)
         if q.delay:
             raise AssumptionError("Q must be delay-free")
         if not q.is_stable:
