@@ -532,7 +532,7 @@ class DelayedSystem:
             return self.H.poles()
         a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
         parts = [_pade_parts(int(order)) for _ in self.delays]
-        k, r = self.n_delay, int(order)
+        k = self.n_delay
         inv_tau = 1.0 / np.asarray(self.delays)
         ap = block_diagonal(*(p[0] * t for p, t in zip(parts, inv_tau, strict=True)))
         bp = block_diagonal(*(p[1] * t for p, t in zip(parts, inv_tau, strict=True)))
@@ -544,7 +544,6 @@ class DelayedSystem:
         kx, kp = kxp[:, :n], kxp[:, n:]
         top = np.hstack([a + b_z @ dp @ kx, b_z @ (cp + dp @ kp)])
         bottom = np.hstack([bp @ kx, ap + bp @ kp])
-        assert top.shape[1] == n + k * r
         return np.asarray(np.linalg.eigvals(np.vstack([top, bottom])), dtype=np.complex128)
 
     def __repr__(self) -> str:
