@@ -1,6 +1,7 @@
 """Theorem functions against closed forms, python-control and independent algorithms."""
 
 import itertools
+import math
 
 import control
 import numpy as np
@@ -18,6 +19,7 @@ from aodi.analysis import (
     stability_margins,
     tracking_error_bound,
 )
+from aodi.analysis.smallgain import peak_magnitude
 from aodi.controller import AODIDesign
 from aodi.errors import AssumptionError
 from aodi.loop import ClosedLoop
@@ -386,3 +388,27 @@ def test_l1_splits_a_fast_oscillation_from_slow_modes_whose_moments_vanish():
     b = tracking_error_bound(loop)
     assert b.P_L1 == pytest.approx(ref, rel=1e-9)
     assert abs(b.P_L1 - ref) <= b.tail_bound + 1e-9 * ref
+
+
+@pytest.mark.parametrize("others", [0, 2])  # one bracket (Brent) or three (Chandrupatla)
+def test_a_narrow_resonance_at_high_frequency_is_refined_to_its_height(others):
+    # 1 / (1 - (w/w0)^2 + 2 j zeta w/w0): closed form, peak 1 / (2 zeta sqrt(1 - zeta^2)) at
+    # w0 sqrt(1 - 2 zeta^2). zeta = 1e-6 at 13 398 rad/s is 0.013 rad/s wide, about the
+    # sharpest modulus peak of the random loops (seed 44). On log w itself Brent's and
+    # Chandrupatla's relative tolerance sqrt(eps) |log w| = 1.4e-7 lost 5.7e-5 of it.
+    w0, zeta = 13_398.0, 1e-6
+    centres = [w0, 50.0, 700.0][: 1 + others]
+
+    def response(w):
+        out = np.zeros(np.shape(w), dtype=complex)
+        for c in centres:
+            out = out + 1.0 / (1.0 - (w / c) ** 2 + 2j * zeta * w / c)
+        return out
+
+    grid = np.union1d(np.logspace(0, 5, 251), [c * (1 + 2e-6) for c in centres])
+    res = peak_magnitude(lambda w: np.abs(response(w)), grid)
+    # the other resonances shift the peak by under 1e-8 of it: compare with the sum there
+    peak = float(np.abs(response(np.array([w0 * math.sqrt(1 - 2 * zeta**2)])))[0])
+    assert peak == pytest.approx(1 / (2 * zeta * math.sqrt(1 - zeta**2)), rel=1e-4)
+    assert res.peak == pytest.approx(peak, rel=1e-9)  # PEAK_RTOL is 1e-6
+    assert res.omega == pytest.approx(w0, rel=1e-8)

@@ -33,11 +33,13 @@ the reason; never NaN.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize_scalar
 from scipy.optimize.elementwise import find_minimum
 
 from .._threads import single_threaded
@@ -71,8 +73,13 @@ REFINED_MAXIMA = 10
 #: loops, 300 IMC ones, 200 samples of each shipped campaign) every peak is the same to the
 #: last bit as with all ten refined.
 REFINE_FRACTION = 0.5
-#: Absolute tolerance of a refined maximum's abscissa, on ``log w`` (plus ``sqrt(eps)`` relative).
+#: Absolute tolerance of a refined maximum's abscissa on ``log w`` (relative to the sample's).
 REFINE_XATOL = 1e-10
+#: Up to this many brackets are refined one by one by Brent's bounded method, more all at
+#: once by Chandrupatla's: the vectorised method's bookkeeping costs about 0.25 ms an
+#: iteration, more than a few scalar evaluations (two-cart samples: 9.1 -> 6.6 ms a peak,
+#: the same peaks to 2e-13).
+SCALAR_BRACKETS = 2
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -210,23 +217,43 @@ def _refine_maxima(
     response: Callable[[NDArray[np.float64]], NDArray[np.complex128] | NDArray[np.float64]],
     bracket: tuple[FloatArray, FloatArray, FloatArray],
 ) -> tuple[FloatArray, FloatArray]:
-    """Every local maximum of ``|response|`` in its bracket on ``log w``, all at once.
+    """Every local maximum of ``|response|`` in its bracket on ``log w``.
 
-    Chandrupatla's bracketing minimiser (:func:`scipy.optimize.elementwise.find_minimum`)
-    runs on all brackets together, so each of its iterations is one vectorised
-    call of *response*. Returns the maxima and their frequencies (NaN where a
-    bracket could not be refined: a flat or non-finite one).
+    Up to :data:`SCALAR_BRACKETS` brackets are refined one by one by Brent's
+    bounded method (:func:`scipy.optimize.minimize_scalar`); more all at once
+    by Chandrupatla's bracketing minimiser
+    (:func:`scipy.optimize.elementwise.find_minimum`), each of whose iterations
+    is one vectorised call of *response*. Both work on ``x = log w - log w_k``
+    (``w_k`` the bracket's sample) and stop within :data:`REFINE_XATOL` plus
+    ``sqrt(eps) |x|``: on ``log w`` itself, the relative term ``sqrt(eps) |log w|``
+    (1.4e-7 at 1e4 rad/s) lost 5.7e-5 of the height of a resonance narrower
+    than 0.01 rad/s at 13 398 rad/s (seed 44 of ``tests/random_loops.py``, its
+    modulus margin, checked on a dense grid). Returns the maxima and their
+    frequencies (NaN where a bracket could not be refined: a flat or
+    non-finite one).
     """
 
     def neg(lw: FloatArray) -> FloatArray:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             return -np.abs(np.asarray(response(np.exp(lw))))
 
+    lo, mid, hi = bracket
+    if lo.size <= SCALAR_BRACKETS:
+        peak, where = np.full(lo.size, np.nan), np.full(lo.size, np.nan)
+        for k in range(lo.size):
+            c = float(mid[k])
+            res = minimize_scalar(lambda x, c=c: float(neg(np.array([c + x]))[0]),
+                                  bounds=(float(lo[k]) - c, float(hi[k]) - c), method="bounded",
+                                  options={"xatol": REFINE_XATOL})  # fmt: skip
+            if res.success and np.isfinite(res.fun):
+                peak[k], where[k] = -float(res.fun), math.exp(c + float(res.x))
+        return peak, where
     with np.errstate(divide="ignore", invalid="ignore"):  # a flat bracket: 0/0 inside scipy
-        res = find_minimum(neg, bracket, tolerances={"xatol": REFINE_XATOL})
+        res = find_minimum(lambda x, c: neg(c + x), (lo - mid, np.zeros_like(mid), hi - mid),
+                           args=(mid,), tolerances={"xatol": REFINE_XATOL})  # fmt: skip
     ok = np.asarray(res.success, dtype=bool)
     peak = np.where(ok, -np.asarray(res.f_x, dtype=np.float64), np.nan)
-    return peak, np.where(ok, np.exp(np.asarray(res.x, dtype=np.float64)), np.nan)
+    return peak, np.where(ok, np.exp(mid + np.asarray(res.x, dtype=np.float64)), np.nan)
 
 
 #: Where ``|G Q / Gp|`` is below this, the delay grid of the small-gain curve ends.
