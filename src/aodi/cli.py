@@ -267,6 +267,24 @@ def _run_export(args: argparse.Namespace) -> int:
     return _emit(args, {"files": files, "export": res}, export_lines(res, files))
 
 
+def _studio_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", type=Path, nargs="?", default=None,
+                   help="analysis TOML file to start from (default: Rohrs' example); the only "
+                   "way a plant factory can be used")  # fmt: skip
+    p.add_argument("--port", type=int, default=0, help="port on 127.0.0.1 (default: a free one)")
+    p.add_argument("--no-browser", action="store_true", help="print the URL, open no browser")
+
+
+def _run_studio(args: argparse.Namespace) -> int:
+    from .studio import serve
+
+    if not 0 <= args.port <= 65535:
+        raise ConfigError(f"--port {args.port}: give a port from 1 to 65535 (0: a free one)")
+    serve(args.config, port=args.port, open_browser=not args.no_browser,
+          announce=lambda line: print(line, flush=True))  # fmt: skip
+    return 0
+
+
 def _campaign_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", type=Path, help="campaign TOML file")
     p.add_argument("--out", type=Path, required=True, help="campaign folder")
@@ -415,6 +433,13 @@ COMMANDS: tuple[Command, ...] = (
             "analysis file (AOD-DI and the baselines tuned from its Gp, on the paper's step and "
             "sine).",
             arguments=_compare_arguments, run=_run_compare),
+    Command(name="studio", help="design interactively in the browser, exact verdicts as you edit",
+            description="Start a local web page (127.0.0.1 only, a token in its URL) to edit "
+            "the plant, Gp, the filter and the digital controller of CONFIG (Rohrs' example "
+            "without one) and see Theorems 1-3, the margins, the sampled-data verdict, Bode, "
+            "Nyquist and the responses after every edit; save the design as TOML, download "
+            "the report or the C. Ctrl-C stops it.",
+            arguments=_studio_arguments, run=_run_studio, epilog=_CONFIG_DOC),
 )  # fmt: skip
 
 

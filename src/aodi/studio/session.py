@@ -1,0 +1,527 @@
+"""What the studio computes for one design: the library's results, as the page's JSON.
+
+A *document* is an analysis file as data (the tables of ``aodi analyze``'s
+TOML: ``plant``, ``primary``, ``filter``, ``simulation``, ``limits``) plus the
+studio's own ``digital`` table (``ts``, ``method``) for the sampled-data
+verdicts. :class:`StudioSession` validates a document exactly as
+``aodi analyze`` validates a file (the same schema, the same one-line
+messages), runs :func:`aodi.summary.summarize` once and returns every
+verdict and curve of the page in JSON types: nothing on the page is
+computed in the browser, and nothing here is computed twice.
+
+A plant factory (``plant.factory = 'module:function'``) imports code, so a
+session accepts only the factory of the file it was started with: a
+document from the page that names another one is refused.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import tempfile
+import zipfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import tomli_w
+from numpy.typing import NDArray
+
+from ..config import Analysis, parse_config
+from ..errors import AodiError, ConfigError
+from ..summary import LoopSummary, summarize
+
+__all__ = ["DIGITAL_METHODS", "MAX_RESPONSE_POINTS", "StudioSession", "document_toml"]
+
+#: The discretisations offered for the digital controller (those of ``aodi export``).
+DIGITAL_METHODS = ("imc", "tustin", "zoh")
+#: Time responses are sent decimated to at most this many points a signal.
+MAX_RESPONSE_POINTS = 1000
+#: The tables of an analysis file (what "save" writes).
+ANALYSIS_TABLES = ("plant", "primary", "filter", "simulation", "limits")
+#: Uploaded data files are kept up to this size (bytes).
+MAX_UPLOAD_BYTES = 20_000_000
+#: The design a studio opens without a file: Rohrs' plant with the paper's primary model
+#: and filter (Quan & Cai 2012, Sec. IV.A; the tables of ``examples/rohrs.toml``).
+ROHRS: dict[str, Any] = {
+    "plant": {"poles": [-1.0, [-15.0, 2.0], [-15.0, -2.0]], "gain": 458.0, "delay": 0.0},
+    "primary": {"num": [1.76], "den": [1.0, 0.8761]},
+    "filter": {"eps": 0.1},
+    "simulation": {"t_final": 20.0, "dt": 0.001, "reference_start": 1.0},
+    "digital": {"ts": 0.01, "method": "imc"},
+}
+
+
+def _num(x: float | np.floating[Any] | None) -> float | None:
+    """A finite float, or None (JSON has no infinity; NaN never gets here)."""
+    if x is None:
+        return None
+    v = float(x)
+    if math.isnan(v):
+        raise AodiError("a computation returned NaN; please report this design")
+    return v if math.isfinite(v) else None
+
+
+def _series(x: NDArray[np.float64]) -> list[float | None]:
+    """Samples as a JSON list (infinite ones as None; a NaN is an error)."""
+    a = np.asarray(x, dtype=np.float64)
+    if np.any(np.isnan(a)):
+        raise AodiError("a computation returned NaN; please report this design")
+    out: list[float | None] = a.tolist()
+    if not np.all(np.isfinite(a)):
+        for i in np.flatnonzero(~np.isfinite(a)):
+            out[int(i)] = None
+    return out
+
+
+def _decimated(n: int) -> slice:
+    return slice(None, None, max(1, math.ceil(n / MAX_RESPONSE_POINTS)))
+
+
+def document_toml(document: Mapping[str, Any]) -> str:
+    """The analysis file of *document*: its analysis tables as TOML (``digital`` dropped).
+
+    Parameters
+    ----------
+    document : mapping
+        A studio document.
+
+    Returns
+    -------
+    str
+        TOML text that ``aodi analyze`` reads to the same design.
+
+    Examples
+    --------
+    >>> print(document_toml({"plant": {"num": [1.0], "den": [1.0, 1.0]},
+    ...                      "primary": {"num": [1.0], "den": [1.0, 1.0]},
+    ...                      "filter": {"eps": 0.1}, "digital": {"ts": 0.01}}))
+    # written by aodi studio; run: aodi analyze FILE.toml
+    <BLANKLINE>
+    [plant]
+    num = [
+        1.0,
+    ]
+    den = [
+        1.0,
+        1.0,
+    ]
+    <BLANKLINE>
+    [primary]
+    num = [
+        1.0,
+    ]
+    den = [
+        1.0,
+        1.0,
+    ]
+    <BLANKLINE>
+    [filter]
+    eps = 0.1
+    <BLANKLINE>
+    """
+    tables = {k: document[k] for k in ANALYSIS_TABLES if document.get(k)}
+    head = "# written by aodi studio; run: aodi analyze FILE.toml\n\n"
+    return head + tomli_w.dumps(_floats(tables))
+
+
+def _floats(obj: Any) -> Any:
+    """Numbers from JSON as TOML floats where the schema wants floats (ints stay ints only
+    for the integer fields), so that the file reads back to the same values."""
+    integer_keys = {"N", "order", "max_samples", "max_memory_bytes", "max_model_order",
+                    "max_filter_order", "max_frequency_points", "max_l1_steps"}  # fmt: skip
+
+    def walk(value: Any, key: str) -> Any:
+        if isinstance(value, dict):
+            return {k: walk(v, k) for k, v in value.items()}
+        if isinstance(value, list):
+            return [walk(v, key) for v in value]
+        if isinstance(value, int) and not isinstance(value, bool) and key not in integer_keys:
+            return float(value)
+        return value
+
+    return walk(obj, "")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Evaluation:
+    """One design evaluated: the resolved file, its summary and the page's JSON.
+
+    Attributes
+    ----------
+    analysis : Analysis
+        The document resolved (plant, design, options).
+    summary : LoopSummary
+        Every verdict, curve and response, computed once.
+    payload : dict
+        What the page draws (JSON types only).
+    """
+
+    analysis: Analysis
+    summary: LoopSummary
+    payload: dict[str, Any] = field(repr=False)
+
+
+class StudioSession:
+    """The state of one ``aodi studio``: the starting document and where uploads go.
+
+    Parameters
+    ----------
+    document : mapping, optional
+        The starting document (an analysis file's tables); Rohrs' example by default.
+    source : str, optional
+        Where it came from (for messages: the file's name).
+    base : Path, optional
+        The folder relative data paths are read from (the file's folder).
+
+    Examples
+    --------
+    >>> gp = {"num": [1.0], "den": [1.0, 1.0]}
+    >>> s = StudioSession({"plant": gp, "primary": gp, "filter": {"eps": 0.1}})
+    >>> m = s.evaluate(s.document).payload["verdicts"]["margins"]
+    >>> # G = Gp: L = 1/(eps s), crossover 1/eps = 10 rad/s, phase margin 90 deg
+    >>> round(m["gain_crossover"], 9), round(m["phase_margin"], 9)
+    (10.0, 90.0)
+    >>> s.close()
+    """
+
+    def __init__(
+        self,
+        document: Mapping[str, Any] | None = None,
+        *,
+        source: str = "studio",
+        base: Path | None = None,
+    ) -> None:
+        if document is None:
+            document = ROHRS
+        self.document: dict[str, Any] = json.loads(json.dumps(dict(document)))
+        self.source = source
+        self.base = Path(".") if base is None else Path(base)
+        plant = self.document.get("plant", {})
+        self.factory: str | None = plant.get("factory") if isinstance(plant, dict) else None
+        self._uploads = tempfile.TemporaryDirectory(prefix="aodi-studio-")
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> StudioSession:
+        """A session started from an analysis file (the only one that may name a factory).
+
+        Parameters
+        ----------
+        path : str or Path
+            The TOML file.
+
+        Returns
+        -------
+        StudioSession
+            The session.
+
+        Raises
+        ------
+        ConfigError
+            If the file cannot be read or does not fit the schema.
+        """
+        p = Path(path)
+        document = _read(p)
+        session = cls(document, source=str(p), base=p.resolve().parent)
+        session.evaluate(session.document)  # a file that does not analyse is refused at once
+        return session
+
+    def close(self) -> None:
+        """Remove the uploaded data files."""
+        self._uploads.cleanup()
+
+    # -- validation -------------------------------------------------------------------------
+
+    def _checked(self, document: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+        """The analysis tables and the digital table of *document*, with the factory rule."""
+        if not isinstance(document, Mapping):
+            raise ConfigError("the design must be a table of the analysis file's tables")
+        data = {k: v for k, v in document.items() if k != "digital"}
+        plant = data.get("plant")
+        named = plant.get("factory") if isinstance(plant, Mapping) else None
+        if named is not None and named != self.factory:
+            raise ConfigError(
+                "plant.factory: a plant factory imports code, so the studio runs only the one "
+                "of the file it was started with; start 'aodi studio FILE.toml' with a file "
+                "that names it"
+            )
+        primary = data.get("primary")
+        ident = primary.get("identify") if isinstance(primary, Mapping) else None
+        if isinstance(ident, Mapping) and isinstance(ident.get("data"), str):
+            if ident["data"].startswith("upload:"):
+                name = ident["data"].removeprefix("upload:")
+                if Path(name).name != name or not (Path(self._uploads.name) / name).is_file():
+                    raise ConfigError("primary.identify.data: no such uploaded file; upload it")
+        digital = document.get("digital") or {}
+        if not isinstance(digital, Mapping):
+            raise ConfigError("digital: give ts (s) and method")
+        unknown = set(digital) - {"ts", "method"}
+        if unknown:
+            raise ConfigError(f"digital.{sorted(unknown)[0]}: unknown key (give ts and method)")
+        ts = digital.get("ts")
+        if ts is not None and not (
+            isinstance(ts, int | float)
+            and not isinstance(ts, bool)
+            and math.isfinite(ts)
+            and ts > 0
+        ):
+            raise ConfigError("digital.ts: the sample time must be a finite number > 0 (s)")
+        method = digital.get("method", "imc")
+        if method not in DIGITAL_METHODS:
+            raise ConfigError(f"digital.method: give one of {', '.join(DIGITAL_METHODS)}")
+        return data, {"ts": None if ts is None else float(ts), "method": method}
+
+    def _data_base(self, data: dict[str, Any]) -> tuple[dict[str, Any], Path]:
+        """Uploaded files are read from the session's folder, the rest from the file's."""
+        ident = (data.get("primary") or {}).get("identify") or {}
+        name = ident.get("data") if isinstance(ident, dict) else None
+        if isinstance(name, str) and name.startswith("upload:"):
+            data = json.loads(json.dumps(data))
+            data["primary"]["identify"]["data"] = name.removeprefix("upload:")
+            return data, Path(self._uploads.name)
+        return data, self.base
+
+    # -- the work ---------------------------------------------------------------------------
+
+    def resolve(self, document: Mapping[str, Any]) -> tuple[Analysis, dict[str, Any]]:
+        """The document validated and resolved as ``aodi analyze`` does, and its digital table.
+
+        Parameters
+        ----------
+        document : mapping
+            A studio document.
+
+        Returns
+        -------
+        (Analysis, dict)
+            The resolved file and ``{"ts": float or None, "method": str}``.
+
+        Raises
+        ------
+        ConfigError
+            With the same one-line message as ``aodi analyze`` for the same file.
+        """
+        data, digital = self._checked(document)
+        data, base = self._data_base(data)
+        return parse_config(data, self.source, str(base)), digital
+
+    def evaluate(self, document: Mapping[str, Any]) -> Evaluation:
+        """Every verdict and curve of the page for *document*.
+
+        Parameters
+        ----------
+        document : mapping
+            A studio document.
+
+        Returns
+        -------
+        Evaluation
+            The resolved file, the summary and the page's JSON.
+
+        Raises
+        ------
+        AodiError
+            With the message ``aodi analyze`` gives for the same file.
+        """
+        analysis, digital = self.resolve(document)
+        sim = analysis.simulation
+        with analysis.limits.applied():
+            s = summarize(analysis.design, analysis.G, t_final=sim.t_final, dt=sim.dt,
+                          reference_start=sim.reference_start)  # fmt: skip
+            sampled = _digital(analysis, digital)
+        return Evaluation(analysis=analysis, summary=s, payload=_payload(s, sampled))
+
+    def max_stable_ts(self, document: Mapping[str, Any]) -> dict[str, Any]:
+        """The largest stable sample time of the design's digital controller (slow: about
+        60 discretisations; the page asks for it apart, after the other verdicts).
+
+        Parameters
+        ----------
+        document : mapping
+            A studio document (``digital.method`` is used, ``digital.ts`` is not).
+
+        Returns
+        -------
+        dict
+            ``max_stable_ts`` (s, None if none in the range), the range searched
+            ``ts_range`` and ``note`` (why there is no answer, or None).
+        """
+        from ..deploy.export import ts_search_range
+        from ..deploy.sampled import max_stable_ts
+
+        analysis, digital = self.resolve(document)
+        G, design = analysis.G, analysis.design
+        lo, hi = ts_search_range(G, design.delay)
+        out: dict[str, Any] = {"max_stable_ts": None, "ts_range": [lo, hi], "note": None}
+        try:
+            with analysis.limits.applied():
+                best = max_stable_ts(design, G, (lo, hi), method=digital["method"])
+            out["max_stable_ts"] = _num(best)
+        except AodiError as exc:
+            out["note"] = " ".join(str(exc).split())
+        return out
+
+    def save_upload(self, name: str, content: bytes) -> str:
+        """Keep an uploaded CSV (columns t, u, y) for ``primary.identify``; its reference.
+
+        Parameters
+        ----------
+        name : str
+            The file's name on the user's machine (for the reference only).
+        content : bytes
+            Its content.
+
+        Returns
+        -------
+        str
+            ``"upload:NAME"``, for ``primary.identify.data``.
+
+        Raises
+        ------
+        ConfigError
+            For a file too large or not a CSV name.
+        """
+        stem = "".join(c for c in Path(name).name if c.isalnum() or c in "._-") or "data.csv"
+        if not stem.lower().endswith(".csv"):
+            raise ConfigError("upload: give a CSV file with columns t, u, y")
+        if len(content) > MAX_UPLOAD_BYTES:
+            raise ConfigError(f"upload: the file is over {MAX_UPLOAD_BYTES // 1_000_000} MB")
+        (Path(self._uploads.name) / stem).write_bytes(content)
+        return f"upload:{stem}"
+
+    def report_html(self, document: Mapping[str, Any]) -> bytes:
+        """The ``report.html`` that ``aodi analyze --out`` writes for this design.
+
+        Parameters
+        ----------
+        document : mapping
+            A studio document.
+
+        Returns
+        -------
+        bytes
+            The self-contained HTML page.
+        """
+        from ..report.loop import write_loop_report
+
+        ev = self.evaluate(document)
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "report"
+            write_loop_report(ev.summary, out, {"config": self.source, "summary": ev.summary},
+                              title=f"AOD-DI analysis of {Path(self.source).name}")  # fmt: skip
+            return (out / "report.html").read_bytes()
+
+    def export_zip(self, document: Mapping[str, Any]) -> bytes:
+        """A zip of what ``aodi export`` writes for this design at the document's ``digital.ts``.
+
+        Parameters
+        ----------
+        document : mapping
+            A studio document with ``digital.ts``.
+
+        Returns
+        -------
+        bytes
+            The zip file (the C header and source).
+
+        Raises
+        ------
+        ConfigError
+            Without a sample time.
+        """
+        from ..deploy.export import export
+
+        analysis, digital = self.resolve(document)
+        if digital["ts"] is None:
+            raise ConfigError("digital.ts: give the sample time to export the controller")
+        with analysis.limits.applied():
+            res = export(analysis.design, analysis.G, digital["ts"], method=digital["method"])
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+            for name, text in sorted(res.sources.items()):
+                z.writestr(name, text)
+        return buf.getvalue()
+
+
+def _read(path: Path) -> dict[str, Any]:
+    from ..config import _read_toml
+
+    return _read_toml(path)
+
+
+def _digital(analysis: Analysis, digital: dict[str, Any]) -> dict[str, Any]:
+    """The sampled-data verdict at ``digital.ts`` (the exact ZOH loop; see
+    :func:`aodi.deploy.sampled.sampled_verdict`), or why there is none."""
+    from ..deploy.discrete import discretize
+    from ..deploy.sampled import sampled_verdict
+
+    out: dict[str, Any] = {"ts": digital["ts"], "method": digital["method"], "note": None,
+                           "stable": None, "spectral_radius": None}  # fmt: skip
+    if digital["ts"] is None:
+        return out
+    try:
+        ctrl = discretize(analysis.design, digital["ts"], method=digital["method"])
+        v = sampled_verdict(ctrl, analysis.G)
+        out["stable"], out["spectral_radius"] = v.stable, _num(v.spectral_radius)
+    except AodiError as exc:
+        out["note"] = " ".join(str(exc).split())
+    return out
+
+
+def _payload(s: LoopSummary, sampled: dict[str, Any]) -> dict[str, Any]:
+    """The page's JSON: verdicts, curves and responses of one summary."""
+    c, m, st, sg = s.curves, s.margins, s.stability, s.small_gain
+    gp = s.design.Gp
+    rightmost = None if st.rightmost is None else [_num(st.rightmost.real),
+                                                    _num(st.rightmost.imag)]  # fmt: skip
+    verdicts = {
+        "stable": bool(st.stable), "method": st.method, "unstable_poles": st.unstable_poles,
+        "rightmost_pole": rightmost, "max_real_part": _num(st.max_real_part),
+        "max_real_part_error": _num(st.max_real_part_error), "stability_reason": st.reason,
+        "small_gain": {"peak": _num(sg.peak), "omega": _num(sg.omega), "holds": bool(sg.holds),
+                       "applicable": bool(sg.applicable), "reason": sg.reason},
+        "bound": None if s.bound is None else {
+            "P_L1": _num(s.bound.P_L1), "tail_bound": _num(s.bound.tail_bound),
+            "holds": s.bound_holds},
+        "margins": {
+            "gain_margin_db": _num(m.gain_margin_db), "phase_crossover": _num(m.phase_crossover),
+            "phase_margin": _num(m.phase_margin), "gain_crossover": _num(m.gain_crossover),
+            "delay_margin": _num(s.delay_margin), "modulus_margin": _num(m.modulus_margin),
+            "modulus_frequency": _num(m.modulus_frequency)},
+        "digital": sampled,
+    }  # fmt: skip
+    responses = {}
+    for name, res in (("step", s.step), ("sine", s.sine)):
+        k = _decimated(res.t.size)
+        responses[name] = {
+            "diverged": bool(res.diverged), "t": _series(res.t[k]), "r": _series(res.r[k]),
+            "y": None if res.diverged else _series(res.y[k]),
+            "u": None if res.diverged else _series(res.u[k]),
+            "max_abs_error": None if res.diverged else _num(res.max_abs()),
+        }  # fmt: skip
+    mag = np.abs(c.L)
+    return {
+        "verdicts": verdicts,
+        "curves": {
+            "omega": _series(c.omega),
+            "L_db": _series(20 * np.log10(np.maximum(mag, 1e-300))),
+            "L_phase": _series(np.degrees(np.unwrap(np.angle(c.L)))),
+            "S_db": _series(20 * np.log10(np.maximum(np.abs(c.S), 1e-300))),
+            "T_db": _series(20 * np.log10(np.maximum(np.abs(c.T), 1e-300))),
+            "L_re": _series(c.L.real),
+            "L_im": _series(c.L.imag),
+            "theorem2": _series(c.theorem2),
+            "delay": _num(c.delay),
+        },
+        "responses": responses,
+        "primary": {
+            "text": str(gp),
+            "poles": [[_num(p.real), _num(p.imag)] for p in gp.poles()],
+            "zeros": [[_num(z.real), _num(z.imag)] for z in gp.zeros()],
+            "relative_degree": int(gp.relative_degree),
+        },
+        "plant_text": str(s.G),
+    }

@@ -1,0 +1,597 @@
+// aodi studio: the page. Every number it shows comes from the server (the library);
+// this file only reads the editors, sends the design, and draws what comes back.
+"use strict";
+
+const TOKEN = document.body.dataset.token;
+const $ = (id) => document.getElementById(id);
+const TABLES = ["plant", "primary", "filter", "digital", "simulation"];
+const PLOT_CONFIG = { displaylogo: false, responsive: true, edits: { shapePosition: true } };
+
+const state = {
+  initial: null,      // the document the server started with
+  source: "",
+  factory: null,
+  lastGood: null,     // the last design the server accepted
+  lastResult: null,
+  uploadRef: null,    // "upload:NAME.csv" after an upload
+  candidates: [],
+  seq: 0,             // edits sent, for the max-Ts answers
+};
+// One request in flight; edits made meanwhile are coalesced into the next one.
+let inflight = false;
+let pending = null;
+let maxTsTimer = null;
+// For the benchmark: one entry per answered edit (ms from the edit to the plots drawn).
+window.__aodiTimings = [];
+window.__aodiIdle = true;
+
+// ---- parsing the editors ------------------------------------------------------------------
+
+class FieldError extends Error {
+  constructor(input, message) { super(message); this.input = input; }
+}
+
+function parseNumber(input, text) {
+  const t = text.trim();
+  if (t === "") throw new FieldError(input, "give a number");
+  const v = Number(t);
+  if (!Number.isFinite(v)) throw new FieldError(input, `'${t}' is not a finite number`);
+  return v;
+}
+
+function parseList(input) {
+  const t = input.value.trim();
+  if (t === "") return [];
+  return t.split(/[\s,;]+/).filter((x) => x !== "").map((x) => parseNumber(input, x));
+}
+
+// A root: "-1", "-15+2j", "-15-2j", "2j".
+function parseRoot(input, token) {
+  const t = token.replace(/\s+/g, "");
+  if (!/j$/.test(t)) return parseNumber(input, t);
+  const m = t.match(/^([+-]?[0-9.]+(?:e[+-]?[0-9]+)?)?([+-][0-9.]*(?:e[+-]?[0-9]+)?)?j$/i);
+  if (!m) throw new FieldError(input, `'${token}' is not a root (write -15+2j)`);
+  let re = 0, im;
+  if (m[2] === undefined) { im = m[1] === undefined ? 1 : Number(m[1]); }
+  else { re = m[1] === undefined ? 0 : Number(m[1]); im = m[2] === "+" ? 1 : m[2] === "-" ? -1 : Number(m[2]); }
+  if (!Number.isFinite(re) || !Number.isFinite(im)) throw new FieldError(input, `'${token}' is not a root`);
+  return im === 0 ? re : [re, im];
+}
+
+function parseRoots(input) {
+  const t = input.value.trim();
+  if (t === "") return [];
+  return t.split(/[,;]+/).filter((x) => x.trim() !== "").map((x) => parseRoot(input, x));
+}
+
+function fmt(x, digits = 6) {
+  if (x === null || x === undefined) return "inf";
+  return Number(x).toPrecision(digits).replace(/(\.\d*?)0+(e|$)/, "$1$2").replace(/\.(e|$)/, "$1");
+}
+
+function formatRoots(list) {
+  return (list || []).map((r) => Array.isArray(r)
+    ? `${fmt(r[0])}${r[1] < 0 ? "-" : "+"}${fmt(Math.abs(r[1]))}j` : fmt(r)).join(", ");
+}
+
+function formatList(list) { return (list || []).map((x) => fmt(x, 10)).join(", "); }
+
+// ---- the document and the editors ---------------------------------------------------------
+
+function clone(x) { return JSON.parse(JSON.stringify(x)); }
+
+function modelForm(spec, allowFile) {
+  if (allowFile && (spec.factory || spec.state_feedback)) return "file";
+  if (spec.identify) return "identify";
+  if (spec.approximate) return "approximate";
+  if (spec.poles !== undefined) return "zpk";
+  return "coeff";
+}
+
+function setForm(table, form) {
+  $(`f-${table}`).dataset.form = form;
+  $(`${table}-form`).value = form;
+}
+
+function fillModel(table, spec) {
+  $(`${table}-num`).value = formatList(spec.num);
+  $(`${table}-den`).value = formatList(spec.den);
+  $(`${table}-zeros`).value = formatRoots(spec.zeros);
+  $(`${table}-poles`).value = formatRoots(spec.poles);
+  $(`${table}-gain`).value = spec.gain === undefined ? "" : fmt(spec.gain, 10);
+  $(`${table}-delay`).value = fmt(spec.delay || 0, 10);
+}
+
+function fillForm(doc) {
+  const plant = doc.plant || {};
+  const primary = doc.primary || {};
+  const filter = doc.filter || {};
+  const digital = doc.digital || {};
+  const sim = doc.simulation || {};
+  const pf = modelForm(plant, true);
+  setForm("plant", pf);
+  $("plant-form").querySelector("option[value=file]").disabled = !(plant.factory || plant.state_feedback);
+  fillModel("plant", plant);
+  const params = $("plant-parameters");
+  params.innerHTML = "";
+  if (plant.factory) {
+    $("plant-file-text").textContent = `factory ${plant.factory} (from ${state.source})`;
+    for (const [k, v] of Object.entries(plant.parameters || {})) {
+      const label = document.createElement("label");
+      label.textContent = k + " ";
+      const input = document.createElement("input");
+      input.dataset.kind = "number"; input.dataset.parameter = k; input.value = fmt(v, 10);
+      label.appendChild(input); params.appendChild(label);
+    }
+  } else if (plant.state_feedback) {
+    $("plant-file-text").textContent = `state feedback x' = A x + b v(t - delay), v = K x + u (from ${state.source})`;
+  }
+  setForm("primary", modelForm(primary, false));
+  fillModel("primary", primary);
+  const approx = primary.approximate || {};
+  $("primary-order").value = formatList(approx.order || [1, 0]);
+  $("primary-band").value = approx.band === undefined ? "10" : fmt(approx.band, 10);
+  const ident = primary.identify || {};
+  $("primary-iorder").value = formatList(ident.order || [1, 0]);
+  $("primary-idelay").value = fmt(ident.delay || 0, 10);
+  if (ident.data) { state.uploadRef = ident.data; $("primary-upload").textContent = ident.data; }
+  $("filter-eps").value = fmt(filter.eps, 10);
+  $("eps-slider").value = Math.log10(filter.eps || 0.1);
+  $("filter-N").value = filter.N === undefined || filter.N === null ? "" : String(filter.N);
+  $("digital-ts").value = digital.ts === undefined || digital.ts === null ? "" : fmt(digital.ts, 10);
+  $("digital-method").value = digital.method || "imc";
+  $("simulation-t_final").value = fmt(sim.t_final === undefined ? 20 : sim.t_final, 10);
+  $("simulation-dt").value = fmt(sim.dt === undefined ? 0.001 : sim.dt, 10);
+}
+
+function readModel(table) {
+  const form = $(`${table}-form`).value;
+  const out = {};
+  if (form === "coeff") { out.num = parseList($(`${table}-num`)); out.den = parseList($(`${table}-den`)); }
+  else if (form === "zpk") {
+    out.zeros = parseRoots($(`${table}-zeros`)); out.poles = parseRoots($(`${table}-poles`));
+    out.gain = parseNumber($(`${table}-gain`), $(`${table}-gain`).value);
+  }
+  return [form, out];
+}
+
+function readForm() {
+  const doc = clone(state.initial);
+  const [pf, plant] = readModel("plant");
+  const delay = parseNumber($("plant-delay"), $("plant-delay").value);
+  if (pf === "file") {
+    doc.plant.delay = delay;
+    for (const input of $("plant-parameters").querySelectorAll("input")) {
+      doc.plant.parameters[input.dataset.parameter] = parseNumber(input, input.value);
+    }
+  } else {
+    doc.plant = { ...plant, delay };
+  }
+  const [gf, primary] = readModel("primary");
+  const dead = parseNumber($("primary-delay"), $("primary-delay").value);
+  if (gf === "approximate") {
+    primary.approximate = { order: parseList($("primary-order")), band: parseNumber($("primary-band"), $("primary-band").value) };
+    primary.delay = dead;
+  } else if (gf === "identify") {
+    if (!state.uploadRef) throw new FieldError($("primary-csv"), "upload a CSV file with columns t, u, y");
+    primary.identify = { data: state.uploadRef, order: parseList($("primary-iorder")),
+      delay: parseNumber($("primary-idelay"), $("primary-idelay").value) };
+  } else {
+    primary.delay = dead;
+  }
+  doc.primary = primary;
+  doc.filter = { eps: parseNumber($("filter-eps"), $("filter-eps").value) };
+  const n = $("filter-N").value.trim();
+  if (n !== "") {
+    const v = Number(n);
+    if (!Number.isInteger(v)) throw new FieldError($("filter-N"), "N must be a whole number >= 1");
+    doc.filter.N = v;
+  }
+  const ts = $("digital-ts").value.trim();
+  doc.digital = { method: $("digital-method").value };
+  if (ts !== "") doc.digital.ts = parseNumber($("digital-ts"), ts);
+  doc.simulation = { ...(doc.simulation || {}),
+    t_final: parseNumber($("simulation-t_final"), $("simulation-t_final").value),
+    dt: parseNumber($("simulation-dt"), $("simulation-dt").value) };
+  return doc;
+}
+
+// ---- errors next to the fields -------------------------------------------------------------
+
+function clearErrors() {
+  for (const t of [...TABLES, "other"]) $(`e-${t}`).textContent = "";
+  for (const el of document.querySelectorAll("input.bad")) el.classList.remove("bad");
+}
+
+// The table a server message is about: "SOURCE: table.key: ..." or the model it names.
+function tableOf(message) {
+  const rest = message.includes(": ") ? message.slice(message.indexOf(": ") + 2) : message;
+  const head = rest.split(/[.:\s]/)[0];
+  if (TABLES.includes(head)) return head;
+  if (/\bGp\b|primary/.test(rest)) return "primary";
+  if (/\bQ\b|\beps\b|\bN\b/.test(rest)) return "filter";
+  if (/\bplant\b|\bG\b/.test(rest)) return "plant";
+  return "other";
+}
+
+function showError(message, input) {
+  const table = input ? input.closest("fieldset").dataset.table : tableOf(message);
+  $(`e-${table || "other"}`).textContent = message;
+  if (input) input.classList.add("bad");
+  $("status").textContent = "invalid input: the last valid design is shown";
+}
+
+// ---- talking to the server -----------------------------------------------------------------
+
+async function post(path, body, raw = false) {
+  return fetch(path, {
+    method: "POST",
+    headers: { "X-Aodi-Token": TOKEN, "Content-Type": raw ? "application/octet-stream" : "application/json" },
+    body: raw ? body : JSON.stringify(body),
+  });
+}
+
+function schedule() {
+  let doc;
+  clearErrors();
+  try { doc = readForm(); }
+  catch (e) {
+    if (e instanceof FieldError) { showError(e.message, e.input); return; }
+    throw e;
+  }
+  if (inflight) { pending = { doc, t0: performance.now() }; return; }
+  send(doc, performance.now());
+}
+
+async function send(doc, t0) {
+  inflight = true; window.__aodiIdle = false;
+  $("status").textContent = "computing...";
+  try {
+    const t1 = performance.now();
+    const r = await post("/api/evaluate", doc);
+    const body = await r.json();
+    if (!r.ok) { showError(body.error); }
+    else {
+      state.lastGood = doc; state.lastResult = body.result;
+      const t2 = performance.now();
+      await render(body.result);
+      const t3 = performance.now(), ms = t3 - t0;
+      // where the time goes: waiting for the previous edit, the request (the library's
+      // share apart), drawing
+      window.__aodiTimings.push({ ms, wait_ms: t1 - t0, request_ms: t2 - t1,
+        server_ms: 1000 * body.seconds, draw_ms: t3 - t2 });
+      $("status").textContent = `updated in ${ms.toFixed(0)} ms (library ${(1000 * body.seconds).toFixed(0)} ms)`;
+      askMaxTs(doc);
+    }
+  } catch (e) {
+    showError(`the studio server did not answer (${e}); is it still running?`);
+  } finally {
+    inflight = false;
+    if (pending) { const p = pending; pending = null; send(p.doc, p.t0); }
+    else window.__aodiIdle = true;
+  }
+}
+
+function askMaxTs(doc) {
+  clearTimeout(maxTsTimer);
+  const seq = ++state.seq;
+  setCard("maxts", "largest stable Ts", "computing...", "", "");
+  maxTsTimer = setTimeout(async () => {
+    const r = await post("/api/max-ts", doc);
+    const body = await r.json();
+    if (seq !== state.seq) return;  // a newer design is on screen
+    if (!r.ok || body.note) { setCard("maxts", "largest stable Ts", "n/a", (body.error || body.note), "warn"); return; }
+    const v = body.max_stable_ts, [lo, hi] = body.ts_range;
+    const range = `[${fmt(lo, 3)}, ${fmt(hi, 3)}] s`;
+    if (v === null) setCard("maxts", "largest stable Ts", "none", `unstable at every Ts searched in ${range}`, "bad");
+    else if (v >= hi) setCard("maxts", "largest stable Ts", `>= ${fmt(hi, 4)} s`, `stable at every Ts searched in ${range}`, "good");
+    else setCard("maxts", "largest stable Ts", `${fmt(v, 4)} s`, `the first loss of stability in ${range}`, "good");
+  }, 300);
+}
+
+async function download(path, fallbackName) {
+  clearErrors();
+  let doc;
+  try { doc = readForm(); } catch (e) { if (e instanceof FieldError) { showError(e.message, e.input); return; } throw e; }
+  const r = await post(path, doc);
+  if (!r.ok) { showError((await r.json()).error); return; }
+  const blob = await r.blob();
+  const name = (r.headers.get("Content-Disposition") || "").match(/filename="([^"]+)"/);
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob); a.download = name ? name[1] : fallbackName;
+  document.body.appendChild(a); a.click(); a.remove();
+}
+
+// ---- the verdict panel ----------------------------------------------------------------------
+
+function setCard(id, title, value, why, kind) {
+  let el = $(`v-${id}`);
+  if (!el) { el = document.createElement("div"); el.id = `v-${id}`; $("verdicts").appendChild(el); }
+  el.className = `verdict ${kind || ""}`;
+  el.innerHTML = "";
+  const b = document.createElement("b"); b.textContent = title;
+  const v = document.createElement("div"); v.className = "value"; v.textContent = value;
+  const w = document.createElement("div"); w.className = "why"; w.textContent = why || "";
+  el.append(b, v, w);
+}
+
+function renderVerdicts(res) {
+  const v = res.verdicts, m = v.margins, sg = v.small_gain, d = v.digital;
+  const rp = v.rightmost_pole;
+  const pole = rp ? `${fmt(rp[0], 5)}${rp[1] ? (rp[1] < 0 ? " - " : " + ") + fmt(Math.abs(rp[1]), 5) + "j" : ""}` : "";
+  setCard("stable", "Theorem 1 (exact)", v.stable ? "STABLE" : "UNSTABLE",
+    (pole ? `rightmost pole ${pole}` + (v.max_real_part_error !== null ? ` (+- ${fmt(v.max_real_part_error, 2)})` : "") + "; " : "") +
+    (v.unstable_poles ? `${v.unstable_poles} unstable pole(s); ` : "") + v.stability_reason, v.stable ? "good" : "bad");
+  setCard("sg", "Theorem 2 (small gain)", `peak ${fmt(sg.peak, 4)}`,
+    sg.reason, !sg.applicable ? "warn" : sg.holds ? "good" : "warn");
+  setCard("bound", "Theorem 3 bound", v.bound ? `||e|| <= ${fmt(v.bound.P_L1, 4)} ||r - d||` : "none",
+    v.bound ? "the L1 norm of P = 1/(1 + L); holds on the responses: " + v.bound.holds : "the loop is unstable", v.bound ? "good" : "bad");
+  setCard("gm", "gain margin", m.gain_margin_db === null ? "inf" : `${fmt(m.gain_margin_db, 4)} dB`,
+    m.phase_crossover ? `at ${fmt(m.phase_crossover, 4)} rad/s` : "no phase crossover", "");
+  setCard("pm", "phase margin", m.phase_margin === null ? "inf" : `${fmt(m.phase_margin, 4)} deg`,
+    m.gain_crossover ? `at ${fmt(m.gain_crossover, 4)} rad/s` : "no gain crossover", "");
+  setCard("dm", "delay margin", m.delay_margin === null ? "inf" : `${fmt(m.delay_margin, 4)} s`,
+    "the extra input delay that destabilises the loop", v.stable ? "" : "bad");
+  setCard("mm", "modulus margin", `${fmt(m.modulus_margin, 4)}`,
+    m.modulus_frequency ? `min |1 + L| at ${fmt(m.modulus_frequency, 4)} rad/s` : "", "");
+  if (d.ts === null) setCard("digital", "digital controller", "no Ts", "give Ts for the sampled-data verdict", "");
+  else if (d.note) setCard("digital", `digital at Ts = ${fmt(d.ts, 4)} s`, "n/a", d.note, "warn");
+  else setCard("digital", `digital at Ts = ${fmt(d.ts, 4)} s (${d.method})`, d.stable ? "STABLE" : "UNSTABLE",
+    `spectral radius ${fmt(d.spectral_radius, 6)} (exact ZOH loop)`, d.stable ? "good" : "bad");
+  if (!$("v-maxts")) setCard("maxts", "largest stable Ts", "computing...", "", "");
+}
+
+// ---- the plots -------------------------------------------------------------------------------
+
+const COLORS = { L: "#1f4e9c", S: "#c62828", T: "#2e7d32", phase: "#6a1b9a", u: "#ef6c00", r: "#777" };
+
+function overlays() { return state.candidates.filter((c) => c.overlay); }
+
+function bode(res) {
+  const c = res.curves, m = res.verdicts.margins;
+  const traces = [
+    { x: c.omega, y: c.L_db, name: "|L| dB", line: { color: COLORS.L } },
+    { x: c.omega, y: c.S_db, name: "|S| dB", line: { color: COLORS.S } },
+    { x: c.omega, y: c.T_db, name: "|T| dB", line: { color: COLORS.T } },
+    { x: c.omega, y: c.L_phase, name: "arg L (deg)", yaxis: "y2", line: { color: COLORS.phase } },
+  ];
+  for (const cand of overlays()) {
+    traces.push({ x: cand.result.curves.omega, y: cand.result.curves.L_db, name: `|L| ${cand.name}`, line: { dash: "dash", width: 1 } });
+  }
+  const marks = [];
+  if (m.gain_crossover) marks.push({ x: Math.log10(m.gain_crossover), y: 0, text: `PM ${fmt(m.phase_margin, 3)} deg`, yref: "y" });
+  if (m.phase_crossover) marks.push({ x: Math.log10(m.phase_crossover), y: -m.gain_margin_db, text: `GM ${fmt(m.gain_margin_db, 3)} dB`, yref: "y", ay: 30 });
+  return [traces, {
+    title: { text: "Bode: L = C G, S, T", font: { size: 13 } }, margin: { l: 50, r: 10, t: 30, b: 35 },
+    xaxis: { type: "log", title: { text: "w (rad/s)" }, anchor: "y2" },
+    yaxis: { domain: [0.42, 1], title: { text: "dB" } }, yaxis2: { domain: [0, 0.36], title: { text: "deg" } },
+    legend: { orientation: "h", y: 1.12, font: { size: 10 } },
+    annotations: marks.map((k) => ({ xref: "x", showarrow: true, arrowhead: 2, ax: 25, ay: -25, font: { size: 10 }, ...k })),
+    shapes: [{ type: "line", xref: "paper", x0: 0, x1: 1, y0: 0, y1: 0, yref: "y", line: { width: 1, dash: "dot", color: "#999" } }],
+  }];
+}
+
+function nyquist(res) {
+  const c = res.curves, mm = res.verdicts.margins.modulus_margin;
+  const traces = [
+    { x: c.L_re, y: c.L_im, name: "L(jw)", line: { color: COLORS.L } },
+    { x: c.L_re, y: c.L_im.map((v) => (v === null ? null : -v)), name: "L(-jw)", line: { color: COLORS.L, dash: "dot", width: 1 } },
+    { x: [-1], y: [0], mode: "markers", name: "-1", marker: { symbol: "x", size: 10, color: "#c62828" } },
+  ];
+  return [traces, {
+    title: { text: `Nyquist near -1 (modulus margin ${fmt(mm, 3)})`, font: { size: 13 } },
+    margin: { l: 45, r: 10, t: 30, b: 35 }, showlegend: false,
+    xaxis: { range: [-3, 1.5], title: { text: "Re L" } }, yaxis: { range: [-2.5, 2.5], scaleanchor: "x", title: { text: "Im L" } },
+    shapes: [{ type: "circle", x0: -1 - mm, x1: -1 + mm, y0: -mm, y1: mm, line: { color: "#c62828", dash: "dash", width: 1 } }],
+  }];
+}
+
+function theorem2(res, eps) {
+  const c = res.curves, sg = res.verdicts.small_gain;
+  const traces = [
+    { x: c.omega, y: c.theorem2, name: "|(1 - G/Gp) Q|", line: { color: COLORS.L } },
+    { x: [sg.omega || c.omega[0]], y: [sg.peak], mode: "markers", name: "peak", marker: { size: 9, color: sg.holds ? "#2e7d32" : "#c62828" } },
+  ];
+  for (const cand of overlays()) traces.push({ x: cand.result.curves.omega, y: cand.result.curves.theorem2, name: cand.name, line: { dash: "dash", width: 1 } });
+  return [traces, {
+    title: { text: `Theorem 2: peak ${fmt(sg.peak, 4)} ${sg.holds ? "< 1" : ">= 1"} (drag the line: w = 1/eps)`, font: { size: 13 } },
+    margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
+    xaxis: { type: "log", title: { text: "w (rad/s)" } }, yaxis: { type: "log", title: { text: "magnitude" } },
+    shapes: [
+      { type: "line", xref: "x", x0: 1 / eps, x1: 1 / eps, yref: "paper", y0: 0, y1: 1, editable: true, line: { color: "#ef6c00", width: 3 } },
+      { type: "line", xref: "paper", x0: 0, x1: 1, yref: "y", y0: 1, y1: 1, line: { color: "#c62828", dash: "dash", width: 1 } },
+    ],
+  }];
+}
+
+function primaryRoots(res) {
+  return { poles: res.primary.poles, zeros: res.primary.zeros };
+}
+
+function pzmap(res) {
+  const { poles, zeros } = primaryRoots(res);
+  const all = [...poles, ...zeros];
+  const span = Math.max(1, ...all.map((r) => Math.hypot(r[0], r[1]))) * 1.6;
+  const size = span * 0.04;
+  const shapes = poles.filter((p) => p[1] >= 0).map((p) => ({
+    type: "circle", xref: "x", yref: "y", x0: p[0] - size, x1: p[0] + size, y0: p[1] - size, y1: p[1] + size,
+    editable: true, line: { color: COLORS.L }, fillcolor: "rgba(31,78,156,0.15)",
+  }));
+  const traces = [
+    { x: poles.map((p) => p[0]), y: poles.map((p) => p[1]), mode: "markers", name: "poles", marker: { symbol: "x", size: 11, color: COLORS.L } },
+    { x: zeros.map((z) => z[0]), y: zeros.map((z) => z[1]), mode: "markers", name: "zeros", marker: { symbol: "circle-open", size: 11, color: COLORS.S } },
+  ];
+  return [traces, {
+    title: { text: "Gp: poles and zeros (drag a pole; the DC gain is kept)", font: { size: 13 } },
+    margin: { l: 45, r: 10, t: 30, b: 35 }, showlegend: false,
+    xaxis: { range: [-span, span * 0.3], title: { text: "Re s" }, zeroline: true },
+    yaxis: { range: [-span * 0.6, span * 0.6], title: { text: "Im s" }, zeroline: true, scaleanchor: "x" },
+    shapes,
+  }];
+}
+
+function responses(res) {
+  const st = res.responses.step, sn = res.responses.sine;
+  const layout = {
+    title: { text: "responses: step and sine references, control effort u", font: { size: 13 } },
+    margin: { l: 50, r: 10, t: 30, b: 35 }, legend: { orientation: "h", y: 1.1, font: { size: 10 } },
+    xaxis: { title: { text: "t (s)" }, anchor: "y3" },
+    yaxis: { domain: [0.7, 1], title: { text: "step" } }, yaxis2: { domain: [0.37, 0.65], title: { text: "sine" } },
+    yaxis3: { domain: [0, 0.32], title: { text: "u" } }, annotations: [],
+  };
+  const unstable = !res.verdicts.stable || st.diverged || sn.diverged;
+  if (unstable) {
+    layout.annotations.push({ xref: "paper", yref: "paper", x: 0.5, y: 0.5, showarrow: false,
+      text: "UNSTABLE: the closed loop diverges, so no response is drawn", font: { size: 18, color: "#c62828" } });
+    return [[{ x: st.t, y: st.r, name: "r (step)", line: { color: COLORS.r } }], layout];
+  }
+  const traces = [
+    { x: st.t, y: st.r, name: "r", line: { color: COLORS.r, dash: "dot" } },
+    { x: st.t, y: st.y, name: "y (step)", line: { color: COLORS.L } },
+    { x: sn.t, y: sn.r, name: "r (sine)", yaxis: "y2", line: { color: COLORS.r, dash: "dot" } },
+    { x: sn.t, y: sn.y, name: "y (sine)", yaxis: "y2", line: { color: COLORS.T } },
+    { x: st.t, y: st.u, name: "u (step)", yaxis: "y3", line: { color: COLORS.u } },
+    { x: sn.t, y: sn.u, name: "u (sine)", yaxis: "y3", line: { color: COLORS.phase, width: 1 } },
+  ];
+  for (const cand of overlays()) {
+    const cs = cand.result.responses.step;
+    if (cs.y) traces.push({ x: cs.t, y: cs.y, name: `y ${cand.name}`, line: { dash: "dash", width: 1 } });
+  }
+  return [traces, layout];
+}
+
+async function render(res) {
+  renderVerdicts(res);
+  $("plant-text").textContent = "G = " + res.plant_text;
+  $("primary-text").textContent = "Gp = " + res.primary.text;
+  const eps = Number($("filter-eps").value);
+  const plots = [["p-bode", bode(res)], ["p-nyquist", nyquist(res)], ["p-theorem2", theorem2(res, eps)],
+    ["p-pz", pzmap(res)], ["p-responses", responses(res)]];
+  await Promise.all(plots.map(([id, [traces, layout]]) => Plotly.react(id, traces, layout, PLOT_CONFIG)));
+}
+
+// ---- dragging on the plots ---------------------------------------------------------------------
+
+function setEps(eps) {
+  if (!(eps > 0) || !Number.isFinite(eps)) return;
+  $("filter-eps").value = fmt(eps, 6);
+  $("eps-slider").value = Math.log10(eps);
+  schedule();
+}
+
+function onTheorem2Drag(ev) {
+  const x = ev["shapes[0].x0"];
+  if (x === undefined) return;
+  // a shape's position comes in data units (rad/s), on a log axis too
+  setEps(1 / Number(x));
+}
+
+// prod(-r) over roots given as numbers or [re, im] (a conjugate pair's two entries give |r|^2)
+function prodNeg(list) {
+  return list.reduce((acc, r) => {
+    const [re, im] = Array.isArray(r) ? r : [r, 0];
+    return acc * (im === 0 ? -re : Math.hypot(re, im));
+  }, 1);
+}
+
+// Gp(0): num(0)/den(0), or k prod(-z) / prod(-p)
+function dcGain(res) {
+  if ($("primary-form").value === "coeff") {
+    const num = parseList($("primary-num")), den = parseList($("primary-den"));
+    return num[num.length - 1] / den[den.length - 1];
+  }
+  return Number($("primary-gain").value) * prodNeg(res.primary.zeros) / prodNeg(res.primary.poles);
+}
+
+function onPoleDrag(ev) {
+  const res = state.lastResult;
+  if (!res || !Object.keys(ev).some((k) => /^shapes\[\d+\]\.x0$/.test(k))) return;
+  const form = $("primary-form").value;
+  if (form !== "coeff" && form !== "zpk") { showError("drag a pole of a Gp given by coefficients or poles", $("primary-poles")); return; }
+  const upper = res.primary.poles.filter((p) => p[1] >= 0);
+  const shapes = $("p-pz").layout.shapes;
+  const dc = dcGain(res);
+  const poles = [];
+  upper.forEach((p, i) => {
+    const re = (shapes[i].x0 + shapes[i].x1) / 2;
+    const im = p[1] === 0 ? 0 : Math.abs((shapes[i].y0 + shapes[i].y1) / 2);  // a real pole stays real
+    if (im === 0) poles.push(re); else poles.push([re, im], [re, -im]);
+  });
+  const zeros = res.primary.zeros.map((z) => (z[1] === 0 ? z[0] : [z[0], z[1]]));
+  setForm("primary", "zpk");
+  $("primary-zeros").value = formatRoots(zeros);
+  $("primary-poles").value = formatRoots(poles);
+  $("primary-gain").value = fmt(dc * prodNeg(poles) / prodNeg(zeros), 8);
+  schedule();
+}
+
+// ---- candidates ----------------------------------------------------------------------------------
+
+function renderCandidates() {
+  const ul = $("candidates");
+  ul.innerHTML = "";
+  state.candidates.forEach((c, i) => {
+    const li = document.createElement("li");
+    const box = document.createElement("input"); box.type = "checkbox"; box.checked = c.overlay; box.title = "overlay on the plots";
+    box.addEventListener("change", () => { c.overlay = box.checked; if (state.lastResult) render(state.lastResult); });
+    const a = document.createElement("a"); a.textContent = c.name; a.title = "restore this design";
+    a.addEventListener("click", () => { fillForm(c.doc); schedule(); });
+    const rm = document.createElement("button"); rm.textContent = "x"; rm.title = "remove";
+    rm.addEventListener("click", () => { state.candidates.splice(i, 1); renderCandidates(); if (state.lastResult) render(state.lastResult); });
+    const verdict = document.createElement("span");
+    verdict.textContent = c.result.verdicts.stable ? "stable" : "UNSTABLE";
+    li.append(box, a, verdict, rm); ul.appendChild(li);
+  });
+}
+
+function keep() {
+  if (!state.lastGood) return;
+  const d = state.lastGood;
+  const name = `#${state.candidates.length + 1} eps=${fmt(d.filter.eps, 3)}${d.filter.N ? " N=" + d.filter.N : ""}`;
+  state.candidates.push({ name, doc: clone(d), result: state.lastResult, overlay: true });
+  renderCandidates();
+  render(state.lastResult);
+}
+
+// ---- start -----------------------------------------------------------------------------------------
+
+async function upload(file) {
+  const r = await post(`/api/upload?name=${encodeURIComponent(file.name)}`, await file.arrayBuffer(), true);
+  const body = await r.json();
+  if (!r.ok) { showError(body.error, $("primary-csv")); return; }
+  state.uploadRef = body.ref;
+  $("primary-upload").textContent = body.ref;
+  schedule();
+}
+
+async function start() {
+  const r = await fetch("/api/document", { headers: { "X-Aodi-Token": TOKEN } });
+  const body = await r.json();
+  state.initial = body.document; state.source = body.source; state.factory = body.factory;
+  $("source").textContent = body.source;
+  fillForm(state.initial);
+  for (const el of document.querySelectorAll("#editors input[data-kind], #editors select")) {
+    el.addEventListener(el.tagName === "SELECT" ? "change" : "input", () => {
+      if (el.id === "plant-form" || el.id === "primary-form") $(`f-${el.id.split("-")[0]}`).dataset.form = el.value;
+      if (el.id === "filter-eps") { const v = Number(el.value); if (v > 0) $("eps-slider").value = Math.log10(v); }
+      schedule();
+    });
+  }
+  $("plant-parameters").addEventListener("input", schedule);
+  $("eps-slider").addEventListener("input", () => { $("filter-eps").value = fmt(Math.pow(10, Number($("eps-slider").value)), 4); schedule(); });
+  $("primary-csv").addEventListener("change", (e) => { if (e.target.files.length) upload(e.target.files[0]); });
+  $("keep").addEventListener("click", keep);
+  $("save").addEventListener("click", () => download("/api/save", "design.toml"));
+  $("report").addEventListener("click", () => download("/api/report", "report.html"));
+  $("export").addEventListener("click", () => download("/api/export", "aodi_ctrl.zip"));
+  schedule();
+  // the plots exist after the first answer; hook the drags then
+  const hook = setInterval(() => {
+    if (!$("p-theorem2").on) return;
+    clearInterval(hook);
+    $("p-theorem2").on("plotly_relayout", onTheorem2Drag);
+    $("p-pz").on("plotly_relayout", onPoleDrag);
+  }, 50);
+}
+
+start();

@@ -1,0 +1,130 @@
+"""aodi studio in a real browser: Debian's chromium driven by Playwright.
+
+Skipped, with the reason, where chromium or Playwright is missing (``.ci/run``
+installs chromium). What the page shows is checked against the library's own
+answers for the same design, and against what the user did (the eps the
+dragged line stands for, read back from the plot's axis).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import tomllib
+
+import pytest
+
+from aodi.studio import StudioServer, StudioSession
+
+sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine "
+                                "(apt-get install chromium)")  # fmt: skip
+#: The flags that let chromium start headless, as root, on a machine with no network.
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync"]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def page():
+    server = StudioServer(StudioSession()).start()
+    with sync_api.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        pg = browser.new_page(viewport={"width": 1500, "height": 1300}, accept_downloads=True)
+        pg.errors = []  # type: ignore[attr-defined]
+        pg.requests = []  # type: ignore[attr-defined]
+        pg.on("pageerror", lambda e: pg.errors.append(str(e)))
+        pg.on("request", lambda r: pg.requests.append(r.url))
+        pg.goto(server.url)
+        wait_answer(pg, 0)
+        yield pg
+        browser.close()
+    server.stop()
+
+
+def answers(pg) -> int:
+    return int(pg.evaluate("window.__aodiTimings.length"))
+
+
+def wait_answer(pg, before: int) -> None:
+    pg.wait_for_function(f"window.__aodiTimings.length > {before} && window.__aodiIdle",
+                         timeout=60_000)  # fmt: skip
+
+
+def edit(pg, selector: str, value: str) -> None:
+    n = answers(pg)
+    pg.fill(selector, value)
+    wait_answer(pg, n)
+
+
+def test_the_page_shows_the_librarys_verdicts_and_every_plot(page):
+    ref = StudioSession().evaluate(StudioSession().document).payload["verdicts"]
+    assert page.inner_text("#v-stable .value") == ("STABLE" if ref["stable"] else "UNSTABLE")
+    peak = float(page.inner_text("#v-sg .value").split()[-1])
+    assert peak == pytest.approx(ref["small_gain"]["peak"], rel=1e-3)  # shown to 4 digits
+    for plot in ("p-bode", "p-nyquist", "p-theorem2", "p-pz", "p-responses"):
+        assert page.evaluate(f"document.getElementById('{plot}').data.length") >= 1
+    assert page.errors == []
+    assert all(u.startswith("http://127.0.0.1:") or u.startswith("data:") for u in page.requests)
+
+
+def test_an_invalid_field_says_why_and_keeps_the_last_design(page):
+    n = answers(page)
+    page.fill("#filter-eps", "-0.5")
+    page.wait_for_function("document.getElementById('e-filter').textContent.length > 0")
+    assert "filter.eps" in page.inner_text("#e-filter")
+    assert (
+        answers(page) == n and page.evaluate("document.getElementById('p-bode').data.length") >= 4
+    )
+    page.fill("#primary-den", "1, zero")
+    page.wait_for_function("document.getElementById('e-primary').textContent.length > 0")
+    assert "not a finite number" in page.inner_text("#e-primary")
+    page.fill("#primary-den", "1, 0.8761")
+    edit(page, "#filter-eps", "0.1")
+    assert page.inner_text("#e-filter") == "" and page.inner_text("#e-primary") == ""
+
+
+def test_a_delay_beyond_the_margin_shows_unstable_at_once(page):
+    margin = float(page.inner_text("#v-dm .value").split()[0])  # 0.06416 s for Rohrs' loop
+    edit(page, "#plant-delay", f"{1.25 * margin:.4f}")
+    assert page.inner_text("#v-stable .value") == "UNSTABLE"
+    assert "bad" in page.get_attribute("#v-stable", "class")
+    notes = page.evaluate(
+        "document.getElementById('p-responses').layout.annotations.map(a => a.text)"
+    )
+    assert any("UNSTABLE" in t for t in notes)
+    edit(page, "#plant-delay", "0")
+    assert page.inner_text("#v-stable .value") == "STABLE"
+
+
+def test_dragging_the_filter_line_sets_eps(page):
+    n = answers(page)
+    x0, y, x1 = page.evaluate("""() => { const gd = document.getElementById('p-theorem2');
+        const xa = gd._fullLayout.xaxis, ya = gd._fullLayout.yaxis, r = gd.getBoundingClientRect();
+        return [r.left + xa._offset + xa.l2p(1), r.top + ya._offset + ya._length / 2,
+                r.left + xa._offset + xa.l2p(Math.log10(25))]; }""")  # w = 10 -> 25 rad/s
+    page.mouse.move(x0, y)
+    page.mouse.down()
+    page.mouse.move(x1, y, steps=10)
+    page.mouse.up()
+    wait_answer(page, n)
+    eps = float(page.input_value("#filter-eps"))
+    assert eps == pytest.approx(1 / 25, rel=0.05)  # within a few pixels of 25 rad/s
+    slider = float(page.input_value("#eps-slider"))
+    assert slider == pytest.approx(math.log10(eps), abs=0.01)
+    edit(page, "#filter-eps", "0.1")
+
+
+def test_a_kept_candidate_is_overlaid_and_a_saved_file_reads_back(page, tmp_path):
+    traces = page.evaluate("document.getElementById('p-bode').data.length")
+    page.click("#keep")
+    page.wait_for_function(f"document.getElementById('p-bode').data.length > {traces}")
+    assert page.locator("#candidates li").count() == 1
+    with page.expect_download() as info:
+        page.click("#save")
+    path = tmp_path / "saved.toml"
+    info.value.save_as(path)
+    data = tomllib.loads(path.read_text())
+    assert data["filter"]["eps"] == float(page.input_value("#filter-eps"))
+    assert data["primary"]["den"] == [1.0, 0.8761]
