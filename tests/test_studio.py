@@ -7,6 +7,7 @@ loop gain is ``L = 1/(eps s)``) or from the command line run on the same file
 
 from __future__ import annotations
 
+import base64
 import copy
 import io
 import json
@@ -39,6 +40,11 @@ FIRST_ORDER = {
 }
 
 
+def _samples(text: str) -> np.ndarray:
+    """A plotted series as the page reads it: base64 of little-endian float64."""
+    return np.frombuffer(base64.b64decode(text), dtype="<f8")
+
+
 @pytest.fixture
 def session():
     s = StudioSession(FIRST_ORDER)
@@ -65,8 +71,7 @@ def test_a_first_order_loop_has_its_closed_form_verdicts(session):
     assert v["small_gain"]["peak"] == pytest.approx(0.0, abs=1e-12)
     assert v["max_real_part"] == pytest.approx(-1.0, rel=1e-9)
     step = out["responses"]["step"]
-    t, y = np.array(step["t"]), np.array(step["y"])
-    r = np.array(step["r"])
+    t, y, r = (_samples(step[k]) for k in ("t", "y", "r"))
     assert len(t) <= 1000 and np.all(np.diff(t) > 0)
     # y = Q r with r = 1 - e^(-tau), tau = t - 1, and Q = 1/(0.1 s + 1) (b = 10):
     # y = 1 - (b e^(-tau) - e^(-b tau)) / (b - 1)
@@ -74,9 +79,9 @@ def test_a_first_order_loop_has_its_closed_form_verdicts(session):
     assert np.allclose(r, -np.expm1(-tau), atol=1e-15)
     exact = 1.0 - (10.0 * np.exp(-tau) - np.exp(-10.0 * tau)) / 9.0
     assert np.max(np.abs(y - exact)) < 1e-6  # the kernel is exact for this smooth input to ~1e-7
-    i = np.argmin(np.abs(np.array(out["curves"]["omega"]) - 10.0))
-    w = out["curves"]["omega"][i]
-    assert out["curves"]["L_db"][i] == pytest.approx(20 * math.log10(10.0 / w), abs=1e-9)
+    omega, l_db = _samples(out["curves"]["omega"]), _samples(out["curves"]["L_db"])
+    i = np.argmin(np.abs(omega - 10.0))
+    assert l_db[i] == pytest.approx(20 * math.log10(10.0 / omega[i]), abs=1e-9)
 
 
 def _cli_message(tmp_path: Path, document: dict, capsys) -> str:
@@ -124,7 +129,9 @@ def test_a_saved_design_analyses_to_the_same_digits(tmp_path, session):
     assert summary["small_gain"]["peak"] == payload["small_gain"]["peak"]
     assert payload["stable"] is True
     assert summary["delay_margin"] == payload["margins"]["delay_margin"]
-    assert summary["bound"]["P_L1"] == payload["bound"]["P_L1"]
+    # a delayed loop's bound comes with the slow verdicts, after the page has drawn the rest
+    assert payload["bound"] is None and payload["bound_deferred"] is True
+    assert summary["bound"]["P_L1"] == session.slow_verdicts(document)["bound"]["P_L1"]
 
 
 def test_a_factory_is_run_only_from_the_starting_file(tmp_path):
@@ -166,7 +173,7 @@ def test_the_sampled_verdict_and_the_largest_stable_ts(session):
     document = {**FIRST_ORDER, "digital": {"ts": 0.01, "method": "imc"}}
     d = session.evaluate(document).payload["verdicts"]["digital"]
     assert d["stable"] is True and 0 < d["spectral_radius"] < 1
-    out = session.max_stable_ts(document)
+    out = session.slow_verdicts(document)
     lo, hi = out["ts_range"]
     assert out["note"] is None and lo <= out["max_stable_ts"] <= hi
     with pytest.raises(ConfigError, match=r"digital\.ts"):
@@ -206,7 +213,9 @@ def test_gp_identified_from_an_uploaded_csv(session):
 def test_nan_never_reaches_the_page():
     with pytest.raises(AodiError, match="NaN"):
         _series(np.array([1.0, np.nan]))
-    assert _series(np.array([1.0, np.inf])) == [1.0, None]
+    with pytest.raises(AodiError, match="infinite"):
+        _series(np.array([1.0, np.inf]))
+    assert _samples(_series(np.array([1.0, -2.5e-300]))).tolist() == [1.0, -2.5e-300]
 
 
 # -- the server --------------------------------------------------------------------------------
@@ -299,3 +308,55 @@ def test_the_command_serves_until_ctrl_c(tmp_path):
     assert proc.returncode == 0, err
     assert "stopped" in out and "Traceback" not in err
     time.sleep(0)
+
+
+@pytest.mark.parametrize("name", ["rohrs", "delayed_first_order", "fopdt_dead_time",
+                                  "rohrs_campaign", "two_cart_campaign"])  # fmt: skip
+def test_every_shipped_analysis_and_campaign_file_opens(name):
+    from aodi.analysis import closed_loop_stability
+    from aodi.campaign import load_campaign
+    from aodi.config import load_config
+    from aodi.loop import ClosedLoop
+
+    path = ROOT / "examples" / f"{name}.toml"
+    analysis = load_campaign(path).analysis if name.endswith("campaign") else load_config(path)
+    expected = closed_loop_stability(ClosedLoop(analysis.design, analysis.G))
+    s = StudioSession.from_file(path)
+    try:
+        v = s.evaluate(s.document).payload["verdicts"]
+        assert v["stable"] == expected.stable
+        assert v["max_real_part"] == expected.max_real_part
+        assert (s.uncertain is not None) == name.endswith("campaign")
+    finally:
+        s.close()
+
+
+def test_the_quick_campaign_is_the_campaigns_first_samples_and_stops_for_a_new_design():
+    import threading
+
+    from aodi.campaign import load_campaign
+    from aodi.campaign.evaluate import evaluate_chunk
+
+    path = ROOT / "examples" / "rohrs_campaign.toml"
+    s = StudioSession.from_file(path)
+    try:
+        out = s.quick_campaign(s.document, s.uncertain, samples=30)
+        spec = load_campaign(path).with_options(seed=0, samples=30)
+        rows = evaluate_chunk(spec, list(range(30)))  # aodi campaign's own rows, seed 0
+        assert out["stable"] == sum(bool(r.stable) for r in rows)
+        assert out["samples"] == 30 and out["failed"] == 0
+        lo, hi = out["ci95"]
+        assert lo <= out["p_stable"] <= hi
+        result: dict = {}
+        worker = threading.Thread(
+            target=lambda: result.update(s.quick_campaign(s.document, s.uncertain, 2000))
+        )
+        worker.start()
+        time.sleep(0.5)
+        s.evaluate(s.document)  # a new design on the page
+        worker.join(timeout=60)
+        assert result == {"cancelled": True}
+        with pytest.raises(ConfigError, match="uncertain"):
+            s.quick_campaign(s.document, {"gain": {"uniform": [1.0]}}, 10)
+    finally:
+        s.close()

@@ -128,3 +128,15 @@ def test_a_kept_candidate_is_overlaid_and_a_saved_file_reads_back(page, tmp_path
     data = tomllib.loads(path.read_text())
     assert data["filter"]["eps"] == float(page.input_value("#filter-eps"))
     assert data["primary"]["den"] == [1.0, 0.8761]
+
+
+def test_the_report_button_downloads_the_command_lines_report(page, tmp_path):
+    with page.expect_download(timeout=120_000) as info:
+        page.click("#report")
+    path = tmp_path / "report.html"
+    info.value.save_as(path)
+    text = path.read_text()
+    assert text.lstrip().lower().startswith("<!doctype html") and "Verdicts" in text
+    assert info.value.suggested_filename == "report.html"
+    margins = page.evaluate("document.getElementById('p-bode').layout.annotations.map(a => a.text)")
+    assert any(t.startswith("max |S| = 1/") for t in margins)

@@ -82,3 +82,8 @@ __all__ = [
     "tracking_error_bound",
     "tune",
 ]
+
+# Jupyter shows results as HTML tables (aodi.report.notebook: a view; results know no HTML)
+from .report.notebook import install as _install_notebook
+
+_install_notebook()

@@ -108,6 +108,7 @@ def summarize(
     t_final: float = 20.0,
     dt: float = DEFAULT_DT,
     reference_start: float = 1.0,
+    bound: bool = True,
 ) -> LoopSummary:
     """Run Theorems 1-3 and the step and sine responses for *design* around *G*.
 
@@ -123,6 +124,10 @@ def summarize(
         Simulation step (s).
     reference_start : float, optional
         When the references start (s).
+    bound : bool, optional
+        Compute Theorem 3's bound (False leaves ``bound`` None: for a caller that
+        computes it apart with :func:`~aodi.analysis.tracking_error_bound`, as
+        ``aodi studio`` does for a delayed loop, whose L1 norm takes the longest).
 
     Returns
     -------
@@ -133,13 +138,13 @@ def summarize(
     sg = small_gain(loop)
     verdict = closed_loop_stability(loop)
     margins = stability_margins(loop)
-    bound = tracking_error_bound(loop) if verdict.stable else None
+    l1 = tracking_error_bound(loop) if verdict.stable and bound else None
     t = time_grid(t_final, dt)
     step = simulate(loop, t, filtered_step(reference_start))
     sine = simulate(loop, t, filtered_sine(reference_start))
     curves = loop_curves(loop)
     return LoopSummary(
-        loop=loop, small_gain=sg, stability=verdict, margins=margins, bound=bound, step=step,
+        loop=loop, small_gain=sg, stability=verdict, margins=margins, bound=l1, step=step,
         sine=sine, t_final=float(t[-1]), dt=float(dt), reference_start=float(reference_start),
         curves=curves,
     )  # fmt: skip

@@ -12,6 +12,7 @@ from .run import read_table as read_table
 from .run import run_campaign as run_campaign
 from .spec import CampaignSpec as CampaignSpec
 from .spec import load_campaign as load_campaign
+from .spec import parse_campaign as parse_campaign
 from .summary import CampaignSummary as CampaignSummary
 from .summary import summarize_campaign as summarize_campaign
 
@@ -20,6 +21,7 @@ __all__ = [
     "CampaignSummary",
     "RunInfo",
     "load_campaign",
+    "parse_campaign",
     "read_nominal",
     "read_table",
     "run_campaign",

@@ -47,7 +47,7 @@ from ..plants import factory_parameters
 from ..signals import time_grid
 from ..system import System
 
-__all__ = ["CampaignOptions", "CampaignSpec", "Uncertain", "load_campaign"]
+__all__ = ["CampaignOptions", "CampaignSpec", "Uncertain", "load_campaign", "parse_campaign"]
 
 
 class _Strict(BaseModel):
@@ -330,13 +330,39 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     ConfigError
         For anything that does not fit: one line naming the key.
     """
-    data = _read_toml(path)
-    source = str(path)
+    return parse_campaign(_read_toml(path), str(path), str(Path(path).resolve().parent))
+
+
+def parse_campaign(
+    data: Mapping[str, Any], source: str = "campaign", base: str = "."
+) -> CampaignSpec:
+    """Validate and resolve a parsed campaign document (relative data paths from *base*).
+
+    Parameters
+    ----------
+    data : mapping
+        The file's tables (the analysis tables, ``uncertain`` and ``campaign``).
+    source : str, optional
+        Where it came from (for messages).
+    base : str, optional
+        The folder relative data paths are read from.
+
+    Returns
+    -------
+    CampaignSpec
+        The specification.
+
+    Raises
+    ------
+    ConfigError
+        For anything that does not fit: one line naming the key.
+    """
+    data = dict(data)
     raw_uncertain = data.pop("uncertain", None)
     raw_options = data.pop("campaign", {})
     if not isinstance(raw_uncertain, dict) or not raw_uncertain:
         raise ConfigError(f"{source}: a campaign needs [uncertain.NAME] tables (at least one)")
-    analysis = parse_config(data, source, str(Path(path).resolve().parent))
+    analysis = parse_config(data, source, base)
     try:
         with analysis.limits.applied():  # the file's limits hold for every sample, here too
             time_grid(analysis.simulation.t_final, analysis.simulation.dt)  # refused up front

@@ -12,7 +12,10 @@ a request.
 The API (``POST``, JSON bodies; the token in the ``X-Aodi-Token`` header):
 
 * ``/api/evaluate``: a document -> every verdict, curve and response;
-* ``/api/max-ts``: a document -> the largest stable sample time (slow; asked apart);
+* ``/api/slow``: a document -> the largest stable sample time and a delayed loop's
+  Theorem 3 bound (the slow verdicts, asked after the others are drawn);
+* ``/api/campaign``: ``{document, uncertain, samples}`` -> P(stable) over the box (in the
+  background; a newer design stops it);
 * ``/api/save``, ``/api/report``, ``/api/export``: a document -> the TOML file,
   ``report.html``, a zip of the exported C;
 * ``/api/upload?name=F.csv``: the CSV's bytes -> ``{"ref": "upload:F.csv"}``.
@@ -153,8 +156,13 @@ class StudioServer:
             ev = s.evaluate(document)
             out = {"result": ev.payload, "seconds": time.perf_counter() - t0}
             return _json(out)
-        if path == "/api/max-ts":
-            return _json(s.max_stable_ts(document))
+        if path == "/api/slow":
+            return _json(s.slow_verdicts(document))
+        if path == "/api/campaign":
+            if not isinstance(document, dict) or not isinstance(document.get("uncertain"), dict):
+                raise ConfigError("uncertain: give the box as {NAME: {target, uniform}}")
+            return _json(s.quick_campaign(document.get("document") or {}, document["uncertain"],
+                                          document.get("samples", 200)))  # fmt: skip
         if path == "/api/save":
             s.resolve(document)  # only a valid design is saved
             text = document_toml(document).encode()
@@ -223,7 +231,8 @@ def _handler(server: StudioServer) -> type[BaseHTTPRequestHandler]:
                 self._send(HTTPStatus.OK, _TYPES[Path(name).suffix], _static(name))
             elif path == "/api/document":
                 s = server.session
-                body = {"document": s.document, "source": s.source, "factory": s.factory}
+                body = {"document": s.document, "source": s.source, "factory": s.factory,
+                        "uncertain": s.uncertain}  # fmt: skip
                 self._send(*_json(body))
             else:
                 self._send(HTTPStatus.NOT_FOUND, "text/plain; charset=utf-8", b"not found")
@@ -243,6 +252,8 @@ def _handler(server: StudioServer) -> type[BaseHTTPRequestHandler]:
             body = self.rfile.read(size)
             try:
                 self._send(*server.api(path, query, body))
+            except ConnectionError:  # the page went away (closed, reloaded) before the answer
+                pass
             except AodiError as exc:
                 self._send(*_json({"error": " ".join(str(exc).split())}, HTTPStatus.BAD_REQUEST))
             except Exception as exc:  # never stop the server; say what happened

@@ -16,10 +16,12 @@ document from the page that names another one is refused.
 
 from __future__ import annotations
 
+import base64
 import io
 import json
 import math
 import tempfile
+import threading
 import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -31,6 +33,7 @@ import tomli_w
 from numpy.typing import NDArray
 
 from ..config import Analysis, parse_config
+from ..delay import DelayedSystem
 from ..errors import AodiError, ConfigError
 from ..summary import LoopSummary, summarize
 
@@ -65,16 +68,22 @@ def _num(x: float | np.floating[Any] | None) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _series(x: NDArray[np.float64]) -> list[float | None]:
-    """Samples as a JSON list (infinite ones as None; a NaN is an error)."""
-    a = np.asarray(x, dtype=np.float64)
-    if np.any(np.isnan(a)):
-        raise AodiError("a computation returned NaN; please report this design")
-    out: list[float | None] = a.tolist()
+def _series(x: NDArray[np.float64]) -> str:
+    """Samples for a plot: float64, little-endian, base64 (the page reads a Float64Array;
+    about 20 times cheaper to write and read than a JSON list). Curves and responses are
+    finite by construction (non-finite samples are dropped, a diverged response is not
+    sent), so a NaN or an infinity here is an error, never a gap.
+
+    Examples
+    --------
+    >>> import base64
+    >>> base64.b64decode(_series(np.array([1.0, -2.5]))) == np.array([1.0, -2.5]).tobytes()
+    True
+    """
+    a = np.ascontiguousarray(x, dtype="<f8")
     if not np.all(np.isfinite(a)):
-        for i in np.flatnonzero(~np.isfinite(a)):
-            out[int(i)] = None
-    return out
+        raise AodiError("a plotted curve has a NaN or infinite sample; please report this design")
+    return base64.b64encode(a.tobytes()).decode("ascii")
 
 
 def _decimated(n: int) -> slice:
@@ -203,6 +212,10 @@ class StudioSession:
         plant = self.document.get("plant", {})
         self.factory: str | None = plant.get("factory") if isinstance(plant, dict) else None
         self._uploads = tempfile.TemporaryDirectory(prefix="aodi-studio-")
+        #: The ``[uncertain.NAME]`` tables of a campaign file (the page's uncertainty box).
+        self.uncertain: dict[str, Any] | None = None
+        self._generation = 0  # a quick campaign stops when a newer one starts
+        self._lock = threading.Lock()
 
     @classmethod
     def from_file(cls, path: str | Path) -> StudioSession:
@@ -225,7 +238,11 @@ class StudioSession:
         """
         p = Path(path)
         document = _read(p)
+        uncertain = document.pop("uncertain", None)  # a campaign file: its box, for the page
+        document.pop("campaign", None)
         session = cls(document, source=str(p), base=p.resolve().parent)
+        if isinstance(uncertain, dict):
+            session.uncertain = {str(k): v for k, v in uncertain.items()}
         session.evaluate(session.document)  # a file that does not analyse is refused at once
         return session
 
@@ -326,17 +343,24 @@ class StudioSession:
         AodiError
             With the message ``aodi analyze`` gives for the same file.
         """
+        with self._lock:  # a new design on the page stops a quick campaign of the old one
+            self._generation += 1
         analysis, digital = self.resolve(document)
         sim = analysis.simulation
+        # a delayed loop's L1 norm (Theorem 3) takes longer than all the rest: it is left to
+        # slow_verdicts, which the page asks for after drawing this answer
+        deferred = any(DelayedSystem.of(analysis.G).delays) or bool(analysis.design.delay)
         with analysis.limits.applied():
             s = summarize(analysis.design, analysis.G, t_final=sim.t_final, dt=sim.dt,
-                          reference_start=sim.reference_start)  # fmt: skip
+                          reference_start=sim.reference_start, bound=not deferred)  # fmt: skip
             sampled = _digital(analysis, digital)
-        return Evaluation(analysis=analysis, summary=s, payload=_payload(s, sampled))
+        payload = _payload(s, sampled)
+        payload["verdicts"]["bound_deferred"] = deferred and s.stability.stable
+        return Evaluation(analysis=analysis, summary=s, payload=payload)
 
-    def max_stable_ts(self, document: Mapping[str, Any]) -> dict[str, Any]:
-        """The largest stable sample time of the design's digital controller (slow: about
-        60 discretisations; the page asks for it apart, after the other verdicts).
+    def slow_verdicts(self, document: Mapping[str, Any]) -> dict[str, Any]:
+        """The verdicts the page asks for after drawing an edit: the largest stable sample time
+        (about 60 discretisations) and, for a delayed loop, Theorem 3's bound (its L1 norm).
 
         Parameters
         ----------
@@ -347,22 +371,96 @@ class StudioSession:
         -------
         dict
             ``max_stable_ts`` (s, None if none in the range), the range searched
-            ``ts_range`` and ``note`` (why there is no answer, or None).
+            ``ts_range``, ``note`` (why there is no Ts answer, or None) and ``bound``
+            (``{P_L1, tail_bound}``, None for an unstable loop).
         """
+        from ..analysis import closed_loop_stability, tracking_error_bound
         from ..deploy.export import ts_search_range
         from ..deploy.sampled import max_stable_ts
+        from ..loop import ClosedLoop
 
         analysis, digital = self.resolve(document)
         G, design = analysis.G, analysis.design
         lo, hi = ts_search_range(G, design.delay)
-        out: dict[str, Any] = {"max_stable_ts": None, "ts_range": [lo, hi], "note": None}
-        try:
-            with analysis.limits.applied():
-                best = max_stable_ts(design, G, (lo, hi), method=digital["method"])
-            out["max_stable_ts"] = _num(best)
-        except AodiError as exc:
-            out["note"] = " ".join(str(exc).split())
+        out: dict[str, Any] = {"max_stable_ts": None, "ts_range": [lo, hi], "note": None,
+                               "bound": None}  # fmt: skip
+        with analysis.limits.applied():
+            loop = ClosedLoop(design, G)
+            if closed_loop_stability(loop).stable:
+                b = tracking_error_bound(loop)
+                out["bound"] = {"P_L1": _num(b.P_L1), "tail_bound": _num(b.tail_bound)}
+            try:
+                out["max_stable_ts"] = _num(max_stable_ts(design, G, (lo, hi),
+                                                          method=digital["method"]))  # fmt: skip
+            except AodiError as exc:
+                out["note"] = " ".join(str(exc).split())
         return out
+
+    def quick_campaign(
+        self, document: Mapping[str, Any], uncertain: Mapping[str, Any], samples: int = 200
+    ) -> dict[str, Any]:
+        """P(stable) of the design over an uncertainty box, from the exact Theorem 1 verdict.
+
+        The box is a campaign file's ``[uncertain.NAME]`` tables (see
+        :mod:`aodi.campaign.spec`); sample ``i`` is the campaign's sample ``i`` with
+        seed 0, so ``aodi campaign`` on the same tables gives the same verdicts. A
+        newer call (a new design on the page) stops this one, which then returns
+        ``{"cancelled": True}``.
+
+        Parameters
+        ----------
+        document : mapping
+            A studio document.
+        uncertain : mapping
+            ``{NAME: {"target": ..., "uniform": [lo, hi]}, ...}``.
+        samples : int, optional
+            How many samples (1 to 2000).
+
+        Returns
+        -------
+        dict
+            ``samples``, ``stable`` (the count), ``failed`` (samples without a verdict,
+            with the first ``error``), ``p_stable`` and its Wilson 95 % interval ``ci95``.
+
+        Raises
+        ------
+        ConfigError
+            For a box that does not fit the campaign schema or the plant.
+        """
+        from ..analysis import closed_loop_stability
+        from ..campaign.spec import parse_campaign
+        from ..campaign.summary import wilson
+        from ..loop import ClosedLoop
+
+        if not (
+            isinstance(samples, int) and not isinstance(samples, bool) and 1 <= samples <= 2000
+        ):
+            raise ConfigError("uncertain: give 1 to 2000 samples")
+        with self._lock:
+            self._generation += 1
+            generation = self._generation
+        data, _ = self._checked(document)
+        data, base = self._data_base(data)
+        spec = parse_campaign({**data, "uncertain": dict(uncertain),
+                               "campaign": {"samples": samples, "seed": 0}},
+                              self.source, str(base))  # fmt: skip
+        design = spec.analysis.design
+        stable = failed = 0
+        error = None
+        with spec.analysis.limits.applied():
+            for i in range(samples):
+                if self._generation != generation:
+                    return {"cancelled": True}
+                try:
+                    loop = ClosedLoop(design, spec.plant(spec.parameters(i)))
+                    stable += bool(closed_loop_stability(loop).stable)
+                except AodiError as exc:
+                    failed += 1
+                    error = error or " ".join(str(exc).split())
+        judged = samples - failed
+        return {"cancelled": False, "samples": samples, "stable": stable, "failed": failed,
+                "error": error, "p_stable": stable / judged if judged else None,
+                "ci95": list(wilson(stable, judged)) if judged else None}  # fmt: skip
 
     def save_upload(self, name: str, content: bytes) -> str:
         """Keep an uploaded CSV (columns t, u, y) for ``primary.identify``; its reference.

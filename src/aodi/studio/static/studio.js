@@ -4,7 +4,7 @@
 
 const TOKEN = document.body.dataset.token;
 const $ = (id) => document.getElementById(id);
-const TABLES = ["plant", "primary", "filter", "digital", "simulation"];
+const TABLES = ["plant", "primary", "filter", "digital", "simulation", "uncertain"];
 const PLOT_CONFIG = { displaylogo: false, responsive: true, edits: { shapePosition: true } };
 
 const state = {
@@ -15,15 +15,18 @@ const state = {
   lastResult: null,
   uploadRef: null,    // "upload:NAME.csv" after an upload
   candidates: [],
+  uncertain: null,    // the [uncertain] tables of a campaign file
   seq: 0,             // edits sent, for the max-Ts answers
 };
 // One request in flight; edits made meanwhile are coalesced into the next one.
 let inflight = false;
 let pending = null;
 let maxTsTimer = null;
+let campaignTimer = null;
 // For the benchmark: one entry per answered edit (ms from the edit to the plots drawn).
 window.__aodiTimings = [];
 window.__aodiIdle = true;
+window.__aodiSlowTimings = [];
 
 // ---- parsing the editors ------------------------------------------------------------------
 
@@ -79,6 +82,19 @@ function formatList(list) { return (list || []).map((x) => fmt(x, 10)).join(", "
 // ---- the document and the editors ---------------------------------------------------------
 
 function clone(x) { return JSON.parse(JSON.stringify(x)); }
+
+// The server sends plotted samples as base64 float64 (see aodi.studio.session._series).
+function f64(text) {
+  const bytes = atob(text), out = new Uint8Array(bytes.length);
+  for (let i = 0; i < bytes.length; i++) out[i] = bytes.charCodeAt(i);
+  return new Float64Array(out.buffer);
+}
+
+function decode(res) {
+  for (const [k, v] of Object.entries(res.curves)) if (typeof v === "string") res.curves[k] = f64(v);
+  for (const r of Object.values(res.responses)) for (const k of ["t", "r", "y", "u"]) if (typeof r[k] === "string") r[k] = f64(r[k]);
+  return res;
+}
 
 function modelForm(spec, allowFile) {
   if (allowFile && (spec.factory || spec.state_feedback)) return "file";
@@ -233,6 +249,9 @@ async function post(path, body, raw = false) {
 
 function schedule() {
   let doc;
+  // a new edit supersedes the slow verdicts and the campaign of the last one
+  clearTimeout(maxTsTimer);
+  clearTimeout(campaignTimer);
   clearErrors();
   try { doc = readForm(); }
   catch (e) {
@@ -252,7 +271,7 @@ async function send(doc, t0) {
     const body = await r.json();
     if (!r.ok) { showError(body.error); }
     else {
-      state.lastGood = doc; state.lastResult = body.result;
+      state.lastGood = doc; state.lastResult = decode(body.result);
       const t2 = performance.now();
       await render(body.result);
       const t3 = performance.now(), ms = t3 - t0;
@@ -261,7 +280,8 @@ async function send(doc, t0) {
       window.__aodiTimings.push({ ms, wait_ms: t1 - t0, request_ms: t2 - t1,
         server_ms: 1000 * body.seconds, draw_ms: t3 - t2 });
       $("status").textContent = `updated in ${ms.toFixed(0)} ms (library ${(1000 * body.seconds).toFixed(0)} ms)`;
-      askMaxTs(doc);
+      askSlow(doc, body.result.verdicts.bound_deferred);
+      askCampaign(doc);
     }
   } catch (e) {
     showError(`the studio server did not answer (${e}); is it still running?`);
@@ -272,21 +292,84 @@ async function send(doc, t0) {
   }
 }
 
-function askMaxTs(doc) {
+function boundCard(bound, why) {
+  setCard("bound", "Theorem 3 bound", bound ? `||e|| <= ${fmt(bound.P_L1, 4)} ||r - d||` : "none", why, bound ? "good" : "bad");
+}
+
+// The slow verdicts (the largest stable Ts; a delayed loop's Theorem 3 bound), asked after
+// an edit is drawn; an answer for an older design is dropped.
+function askSlow(doc, deferred) {
   clearTimeout(maxTsTimer);
   const seq = ++state.seq;
   setCard("maxts", "largest stable Ts", "computing...", "", "");
+  if (deferred) setCard("bound", "Theorem 3 bound", "computing...", "the delayed loop's L1 norm", "");
   maxTsTimer = setTimeout(async () => {
-    const r = await post("/api/max-ts", doc);
+    const t0 = performance.now();
+    const r = await post("/api/slow", doc);
     const body = await r.json();
     if (seq !== state.seq) return;  // a newer design is on screen
-    if (!r.ok || body.note) { setCard("maxts", "largest stable Ts", "n/a", (body.error || body.note), "warn"); return; }
+    window.__aodiSlowTimings.push(performance.now() - t0);
+    if (!r.ok) { setCard("maxts", "largest stable Ts", "n/a", body.error, "warn"); return; }
+    if (deferred) boundCard(body.bound, body.bound ? "the L1 norm of P = 1/(1 + L), exact delay" : "the loop is unstable");
+    if (body.note) { setCard("maxts", "largest stable Ts", "n/a", body.note, "warn"); return; }
     const v = body.max_stable_ts, [lo, hi] = body.ts_range;
     const range = `[${fmt(lo, 3)}, ${fmt(hi, 3)}] s`;
     if (v === null) setCard("maxts", "largest stable Ts", "none", `unstable at every Ts searched in ${range}`, "bad");
     else if (v >= hi) setCard("maxts", "largest stable Ts", `>= ${fmt(hi, 4)} s`, `stable at every Ts searched in ${range}`, "good");
     else setCard("maxts", "largest stable Ts", `${fmt(v, 4)} s`, `the first loss of stability in ${range}`, "good");
-  }, 300);
+  }, 100);
+}
+
+// The box as campaign tables: one line "target lo hi" a parameter.
+function readBox() {
+  const box = {};
+  const area = $("uncertain-box");
+  for (const raw of area.value.split("\n")) {
+    const line = raw.trim();
+    if (line === "" || line.startsWith("#")) continue;
+    const parts = line.split(/\s+/);
+    if (parts.length !== 3) throw new FieldError(area, `'${line}': write target lo hi`);
+    const lo = parseNumber(area, parts[1]), hi = parseNumber(area, parts[2]);
+    box[parts[0].replace(/[^A-Za-z0-9_]/g, "_")] = { target: parts[0], uniform: [lo, hi] };
+  }
+  if (!Object.keys(box).length) throw new FieldError(area, "give at least one line: target lo hi");
+  return box;
+}
+
+function defaultBox(doc) {
+  const p = doc.plant, lines = [];
+  if (state.uncertain) {
+    for (const [name, u] of Object.entries(state.uncertain)) {
+      if (u.uniform) lines.push(`${u.target || name} ${fmt(u.uniform[0])} ${fmt(u.uniform[1])}`);
+    }
+    return lines.join("\n");
+  }
+  if (p.gain !== undefined) lines.push(`gain ${fmt(0.8 * p.gain)} ${fmt(1.25 * p.gain)}`);
+  else if (p.num) lines.push(`num[${p.num.length - 1}] ${fmt(0.8 * p.num[p.num.length - 1])} ${fmt(1.25 * p.num[p.num.length - 1])}`);
+  const d = p.delay || 0;
+  lines.push(`delay ${fmt(d)} ${fmt(d + 0.05)}`);
+  return lines.join("\n");
+}
+
+function askCampaign(doc) {
+  clearTimeout(campaignTimer);
+  if (!$("uncertain-run").checked) return;
+  $("uncertain-result").textContent = "waiting for the edits to settle...";
+  campaignTimer = setTimeout(async () => {
+    let box, samples;
+    try { box = readBox(); samples = Number($("uncertain-samples").value); }
+    catch (e) { if (e instanceof FieldError) { showError(e.message, e.input); return; } throw e; }
+    $("uncertain-result").textContent = `running ${samples} samples...`;
+    const t0 = performance.now();
+    const r = await post("/api/campaign", { document: doc, uncertain: box, samples });
+    const body = await r.json();
+    if (!r.ok) { $("e-uncertain").textContent = body.error; $("uncertain-result").textContent = ""; return; }
+    if (body.cancelled) return;  // a newer design stopped it
+    const ci = body.ci95 ? ` (95 % interval ${fmt(body.ci95[0], 3)} to ${fmt(body.ci95[1], 3)})` : "";
+    $("uncertain-result").textContent = `P(stable) = ${body.p_stable === null ? "n/a" : fmt(body.p_stable, 3)}${ci}: ` +
+      `${body.stable} of ${body.samples - body.failed} samples stable (exact Theorem 1)` +
+      (body.failed ? `; ${body.failed} without a verdict: ${body.error}` : "") + `, ${((performance.now() - t0) / 1000).toFixed(1)} s`;
+  }, 600);
 }
 
 async function download(path, fallbackName) {
@@ -324,8 +407,7 @@ function renderVerdicts(res) {
     (v.unstable_poles ? `${v.unstable_poles} unstable pole(s); ` : "") + v.stability_reason, v.stable ? "good" : "bad");
   setCard("sg", "Theorem 2 (small gain)", `peak ${fmt(sg.peak, 4)}`,
     sg.reason, !sg.applicable ? "warn" : sg.holds ? "good" : "warn");
-  setCard("bound", "Theorem 3 bound", v.bound ? `||e|| <= ${fmt(v.bound.P_L1, 4)} ||r - d||` : "none",
-    v.bound ? "the L1 norm of P = 1/(1 + L); holds on the responses: " + v.bound.holds : "the loop is unstable", v.bound ? "good" : "bad");
+  if (!v.bound_deferred) boundCard(v.bound, v.bound ? "the L1 norm of P = 1/(1 + L); holds on the responses: " + v.bound.holds : "the loop is unstable");
   setCard("gm", "gain margin", m.gain_margin_db === null ? "inf" : `${fmt(m.gain_margin_db, 4)} dB`,
     m.phase_crossover ? `at ${fmt(m.phase_crossover, 4)} rad/s` : "no phase crossover", "");
   setCard("pm", "phase margin", m.phase_margin === null ? "inf" : `${fmt(m.phase_margin, 4)} deg`,
@@ -345,6 +427,8 @@ function renderVerdicts(res) {
 
 const COLORS = { L: "#1f4e9c", S: "#c62828", T: "#2e7d32", phase: "#6a1b9a", u: "#ef6c00", r: "#777" };
 
+function key(text, color) { return `<span style="color:${color}">${text}</span>`; }
+
 function overlays() { return state.candidates.filter((c) => c.overlay); }
 
 function bode(res) {
@@ -361,12 +445,17 @@ function bode(res) {
   const marks = [];
   if (m.gain_crossover) marks.push({ x: Math.log10(m.gain_crossover), y: 0, text: `PM ${fmt(m.phase_margin, 3)} deg`, yref: "y" });
   if (m.phase_crossover) marks.push({ x: Math.log10(m.phase_crossover), y: -m.gain_margin_db, text: `GM ${fmt(m.gain_margin_db, 3)} dB`, yref: "y", ay: 30 });
+  if (m.modulus_frequency) marks.push({ x: Math.log10(m.modulus_frequency), y: -20 * Math.log10(m.modulus_margin),
+    text: `max |S| = 1/${fmt(m.modulus_margin, 3)}`, yref: "y", ay: -40, ax: 40, font: { size: 10, color: COLORS.S } });
+  if (m.delay_margin !== null && m.gain_crossover) marks.push({ xref: "paper", yref: "paper", x: 0.01, y: 0.44, showarrow: false,
+    xanchor: "left", text: `delay margin ${fmt(m.delay_margin, 3)} s`, font: { size: 10 } });
   return [traces, {
-    title: { text: "Bode: L = C G, S, T", font: { size: 13 } }, margin: { l: 50, r: 10, t: 30, b: 35 },
+    title: { text: `Bode: ${key("|L|", COLORS.L)} (L = C G), ${key("|S|", COLORS.S)}, ${key("|T|", COLORS.T)}, ${key("arg L", COLORS.phase)}`, font: { size: 13 } },
+    margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
     xaxis: { type: "log", title: { text: "w (rad/s)" }, anchor: "y2" },
     yaxis: { domain: [0.42, 1], title: { text: "dB" } }, yaxis2: { domain: [0, 0.36], title: { text: "deg" } },
-    legend: { orientation: "h", y: 1.12, font: { size: 10 } },
     annotations: marks.map((k) => ({ xref: "x", showarrow: true, arrowhead: 2, ax: 25, ay: -25, font: { size: 10 }, ...k })),
+    // the margins come from the library (refined crossings), not from these samples
     shapes: [{ type: "line", xref: "paper", x0: 0, x1: 1, y0: 0, y1: 0, yref: "y", line: { width: 1, dash: "dot", color: "#999" } }],
   }];
 }
@@ -375,7 +464,7 @@ function nyquist(res) {
   const c = res.curves, mm = res.verdicts.margins.modulus_margin;
   const traces = [
     { x: c.L_re, y: c.L_im, name: "L(jw)", line: { color: COLORS.L } },
-    { x: c.L_re, y: c.L_im.map((v) => (v === null ? null : -v)), name: "L(-jw)", line: { color: COLORS.L, dash: "dot", width: 1 } },
+    { x: c.L_re, y: c.L_im.map((v) => -v), name: "L(-jw)", line: { color: COLORS.L, dash: "dot", width: 1 } },
     { x: [-1], y: [0], mode: "markers", name: "-1", marker: { symbol: "x", size: 10, color: "#c62828" } },
   ];
   return [traces, {
@@ -433,8 +522,8 @@ function pzmap(res) {
 function responses(res) {
   const st = res.responses.step, sn = res.responses.sine;
   const layout = {
-    title: { text: "responses: step and sine references, control effort u", font: { size: 13 } },
-    margin: { l: 50, r: 10, t: 30, b: 35 }, legend: { orientation: "h", y: 1.1, font: { size: 10 } },
+    title: { text: `responses: ${key("r", COLORS.r)} (dotted), ${key("y", COLORS.L)} to the step, ${key("y", COLORS.T)} to the sine; ${key("u", COLORS.u)} (step), ${key("u", COLORS.phase)} (sine)`, font: { size: 13 } },
+    margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
     xaxis: { title: { text: "t (s)" }, anchor: "y3" },
     yaxis: { domain: [0.7, 1], title: { text: "step" } }, yaxis2: { domain: [0.37, 0.65], title: { text: "sine" } },
     yaxis3: { domain: [0, 0.32], title: { text: "u" } }, annotations: [],
@@ -467,7 +556,16 @@ async function render(res) {
   const eps = Number($("filter-eps").value);
   const plots = [["p-bode", bode(res)], ["p-nyquist", nyquist(res)], ["p-theorem2", theorem2(res, eps)],
     ["p-pz", pzmap(res)], ["p-responses", responses(res)]];
-  await Promise.all(plots.map(([id, [traces, layout]]) => Plotly.react(id, traces, layout, PLOT_CONFIG)));
+  const times = {};
+  const pzKey = JSON.stringify(res.primary);
+  for (const [id, [traces, layout]] of plots) {
+    if (id === "p-pz" && pzKey === state.pzKey) continue;  // Gp unchanged: the map is too
+    const t0 = performance.now();
+    await Plotly.react(id, traces, layout, PLOT_CONFIG);
+    times[id] = performance.now() - t0;
+  }
+  state.pzKey = pzKey;
+  window.__aodiPlotTimes = times;
 }
 
 // ---- dragging on the plots ---------------------------------------------------------------------
@@ -568,9 +666,16 @@ async function start() {
   const r = await fetch("/api/document", { headers: { "X-Aodi-Token": TOKEN } });
   const body = await r.json();
   state.initial = body.document; state.source = body.source; state.factory = body.factory;
+  state.uncertain = body.uncertain;
   $("source").textContent = body.source;
   fillForm(state.initial);
+  $("uncertain-box").value = defaultBox(state.initial);
+  $("uncertain-run").checked = !!state.uncertain;
+  for (const el of [$("uncertain-box"), $("uncertain-run"), $("uncertain-samples")]) {
+    el.addEventListener(el.type === "checkbox" ? "change" : "input", () => { if (state.lastGood) askCampaign(state.lastGood); });
+  }
   for (const el of document.querySelectorAll("#editors input[data-kind], #editors select")) {
+    if (el.closest("#f-uncertain")) continue;  // the box reruns the campaign only
     el.addEventListener(el.tagName === "SELECT" ? "change" : "input", () => {
       if (el.id === "plant-form" || el.id === "primary-form") $(`f-${el.id.split("-")[0]}`).dataset.form = el.value;
       if (el.id === "filter-eps") { const v = Number(el.value); if (v > 0) $("eps-slider").value = Math.log10(v); }
