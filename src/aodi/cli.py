@@ -25,7 +25,7 @@ from . import __version__
 from .errors import AodiError, ConfigError
 from .examples import EXAMPLES, example_names
 
-__all__ = ["COMMANDS", "EXIT_INTERNAL", "Command", "main"]
+__all__ = ["COMMANDS", "EXIT_INTERNAL", "Command", "build_parser", "main"]
 
 #: Exit code of an unexpected internal error (bad input gives 2).
 EXIT_INTERNAL = 3
@@ -460,6 +460,18 @@ def _build_parser(selected: str | None) -> argparse.ArgumentParser:
         cmd.arguments(p)
         p.set_defaults(run=cmd.run)
     return parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The whole command line's parser, every command with its arguments (for the docs).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        ``aodi`` and its subcommands (the file formats, shown by ``aodi CMD --help``,
+        are on the formats page instead of in the epilogs).
+    """
+    return _build_parser(None)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

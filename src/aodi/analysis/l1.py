@@ -9,7 +9,7 @@ the impulse response. A proper ``H`` with feed-through ``D`` has
 
 :func:`l1_norm` evaluates it without an ODE solver:
 
-* the modes are split into groups of similar speed (|lambda| more than
+* the modes are split into groups of similar speed (``|lambda|`` more than
   :data:`SPLIT_RATIO` apart) and decoupled exactly: an ordered real Schur
   form (:func:`scipy.linalg.schur`) and a Sylvester equation per split
   (:func:`scipy.linalg.solve_sylvester`), so ``h = sum_i C_i e^{A_i t} B_i``;

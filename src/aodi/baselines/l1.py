@@ -2,7 +2,7 @@
 SIAM 2010, Sec. 4.1), for a first-order reference system.
 
 The plant ``y = A(s)(u + d)`` is written ``y = M(s)(u + sigma)`` with the desired
-``M(s) = m/(s + m)`` and ``sigma`` lumping every mismatch; then
+``M(s) = m/(s + m)`` and ``sigma`` lumping every mismatch; then::
 
     output predictor   yh' = -m yh + m (u + sigma_h),        yh(0) = 0
     adaptive law       sigma_h' = Gamma Proj(sigma_h, -(yh - y)),  |sigma_h| <= bound

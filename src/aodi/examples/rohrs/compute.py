@@ -1,7 +1,8 @@
 """Example A computed once: :func:`compute` returns a :class:`RohrsResults` tree.
 
-The claims are judged from it (:mod:`.claims`); ``metrics.json``, the report and
-the figures are views of it (:mod:`.report`); none of them runs an analysis again.
+The claims are judged from it (:mod:`~aodi.examples.rohrs.claims`); ``metrics.json``,
+the report and the figures are views of it (:mod:`~aodi.examples.rohrs.report`); none of
+them runs an analysis again.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Example A's views: ``metrics.json``, the report (Markdown and HTML) and the figures.
 
 Every number comes from the :class:`~.compute.RohrsResults` or from a named
-parameter in :mod:`.model`.
+parameter in :mod:`~aodi.examples.rohrs.model`.
 """
 
 from __future__ import annotations

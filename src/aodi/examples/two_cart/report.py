@@ -1,7 +1,7 @@
 """Example B's views: ``metrics.json``, the report (Markdown and HTML) and the figures.
 
 Every number comes from the :class:`~.compute.TwoCartResults` or from a named
-parameter in :mod:`.model`.
+parameter in :mod:`~aodi.examples.two_cart.model`.
 """
 
 from __future__ import annotations
