@@ -39,6 +39,11 @@ def test_the_pages_have_code_to_run():
                          ids=lambda p: p.relative_to(DOCS).as_posix())  # fmt: skip
 def test_every_python_block_of_a_page_runs(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    if page.name == "digital.md":  # its FMPy example loads the FMU its command writes
+        from aodi.cli import main
+
+        rohrs = str(DOCS.parent / "examples" / "rohrs.toml")
+        assert main(["export", rohrs, "--ts", "0.001", "--fmu", "--out", "build/fmu"]) == 0
     namespace: dict[str, object] = {}  # the blocks of one page share it, as a reader would
     for i, block in enumerate(_blocks(page)):
         exec(compile(block, f"{page.name} (python block {i + 1})", "exec"), namespace)

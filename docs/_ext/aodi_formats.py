@@ -40,6 +40,7 @@ OUTPUTS = [
         '`aodi export --json`: `{"files": [paths], "export": ExportResult}`',
         "aodi.deploy.export:ExportResult",
     ),
+    ('`aodi export --fmu --json`: `{"fmu": FMUExport}`', "aodi.deploy.fmu:FMUExport"),
     ("`aodi compare`: `comparison.json`, a Comparison", "aodi.baselines.compare:Comparison"),
     ("`aodi campaign`: `summary.json`, a CampaignSummary", "aodi.campaign.summary:CampaignSummary"),
     ('`aodi tune`: `{"config", "plants", "result": TuneResult}`', "aodi.tuning:TuneResult"),

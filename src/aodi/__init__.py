@@ -14,6 +14,7 @@ True
 True
 """
 
+from ._version import __version__
 from .analysis import (
     closed_loop_stability,
     relative_peak,
@@ -43,8 +44,6 @@ from .response import TimeResponse
 from .simulation import simulate
 from .statespace import StateSpace
 from .tuning import tune
-
-__version__ = "0.2.0"
 
 __all__ = [
     "SRIVC",

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NoReturn
 
-from . import __version__
+from ._version import __version__
 from .errors import AodiError, ConfigError
 from .examples import EXAMPLES, example_names
 
@@ -250,6 +250,13 @@ def _export_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--computation-delay", action="store_true",
                    help="one sample between measurement and output")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument(
+        "--fmu",
+        action="store_true",
+        help="write OUT/PREFIX.fmu (FMI co-simulation, validated with FMPy) instead",
+    )
+    p.add_argument("--fmi", type=int, choices=[2, 3], default=2,
+                   help="FMI version of the FMU (default 2)")  # fmt: skip
 
 
 def _run_export(args: argparse.Namespace) -> int:
@@ -259,6 +266,8 @@ def _run_export(args: argparse.Namespace) -> int:
     from .report.text import export_lines
 
     cfg = load_config(args.config)
+    if args.fmu:
+        return _run_export_fmu(args, cfg)
     with cfg.limits.applied():
         res = export(cfg.design, cfg.G, args.ts, prefix=args.prefix, u_min=args.u_min,
                      u_max=args.u_max, single=args.float, method=args.method,
@@ -283,6 +292,24 @@ def _run_studio(args: argparse.Namespace) -> int:
     serve(args.config, port=args.port, open_browser=not args.no_browser,
           announce=lambda line: print(line, flush=True))  # fmt: skip
     return 0
+
+
+def _run_export_fmu(args: argparse.Namespace, cfg: Any) -> int:
+    from .deploy.fmu import export_fmu
+    from .report.text import fmu_lines
+
+    if args.float:
+        raise ConfigError("--float: the FMU is double precision (verified to the bit against "
+                          "the runtime controller); drop --float")  # fmt: skip
+    with cfg.limits.applied():
+        res = export_fmu(cfg.design, cfg.G, args.ts, args.out, version=args.fmi,
+                         prefix=args.prefix, u_min=args.u_min, u_max=args.u_max,
+                         method=args.method, computation_delay=args.computation_delay)  # fmt: skip
+    code = _emit(args, {"fmu": res}, fmu_lines(res))
+    if not (res.at_ts.ok and res.at_non_integer.ok):  # the FMU disagrees with aodi: a bug
+        print("aodi: internal error: the FMU failed its verification (see above)", file=sys.stderr)
+        return EXIT_INTERNAL
+    return code
 
 
 def _campaign_arguments(p: argparse.ArgumentParser) -> None:

@@ -28,7 +28,7 @@ import numpy as np
 import scipy.signal
 from numpy.typing import NDArray
 
-from .. import __version__
+from .._version import __version__
 from ..errors import CompilerError, ModelError
 from .discrete import DigitalController
 from .runtime import RuntimeController

@@ -14,9 +14,10 @@ import numpy as np
 
 from ..analysis import StabilityVerdict
 from ..deploy.export import ExportResult
+from ..deploy.fmu import FMUExport
 from ..summary import LoopSummary
 
-__all__ = ["export_lines", "number_text", "stability_word", "verdict_lines"]
+__all__ = ["export_lines", "fmu_lines", "number_text", "stability_word", "verdict_lines"]
 
 
 def number_text(x: float | None, unit: str = "", digits: int = 4) -> str:
@@ -138,4 +139,29 @@ def export_lines(res: ExportResult, files: Sequence[Path]) -> list[str]:
         lines.append("C verified: " + res.verification.summary())
     lines += [f"note: {n}" for n in res.notes if v is not None or n != res.notes[0]]
     lines.append("wrote " + ", ".join(str(f) for f in files))
+    return lines
+
+
+def fmu_lines(res: FMUExport) -> list[str]:
+    """What ``aodi export --fmu`` prints: the export's lines, FMPy's verdicts, the file.
+
+    Parameters
+    ----------
+    res : FMUExport
+        The FMU export.
+
+    Returns
+    -------
+    list of str
+        One line per item.
+    """
+    lines = export_lines(res.export, [])[:-1]  # without the C files' "wrote"
+    for name, v in (("Ts", res.at_ts), ("2.5 Ts", res.at_non_integer)):
+        problems = "; ".join(v.problems) if v.problems else "no problem"
+        same = ("equal to RuntimeController to the bit" if v.max_abs_diff == 0.0
+                else f"DIFFERS from RuntimeController by {v.max_abs_diff:.3g}")  # fmt: skip
+        lines.append(f"FMU (FMI {res.version}.0) at a communication step of {name}: FMPy "
+                     f"validate_fmu: {problems}; simulate_fmu over {v.steps} steps ({v.saturated} "
+                     f"samples saturated, {v.held} NaN inputs held): {same}")  # fmt: skip
+    lines.append(f"wrote {res.path}")
     return lines

@@ -178,90 +178,93 @@ def _json(obj: Any, status: int = HTTPStatus.OK) -> tuple[int, str, bytes, str]:
     return int(status), "application/json", json.dumps(obj, allow_nan=False).encode(), ""
 
 
+class _Handler(BaseHTTPRequestHandler):
+    """One request to a studio (the class a server gets binds :attr:`studio`)."""
+
+    studio: StudioServer
+    server_version = "aodi-studio"
+
+    def log_message(self, format: str, *args: Any) -> None:
+        pass  # quiet: the terminal shows the URL and errors only
+
+    def _send(self, status: int, ctype: str, body: bytes, filename: str = "") -> None:
+        self.send_response(status)
+        self.send_header("Content-Type", ctype)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        if filename:
+            self.send_header("Content-Disposition", f'attachment; filename="{filename}"')
+        self.end_headers()
+        self.wfile.write(body)
+
+    def _refuse(self, why: str) -> None:
+        self._send(HTTPStatus.FORBIDDEN, "text/plain; charset=utf-8", why.encode())
+
+    def _allowed(self, query: dict[str, str]) -> bool:
+        host = (self.headers.get("Host") or "").lower()
+        if host not in (f"127.0.0.1:{self.studio.port}", f"localhost:{self.studio.port}"):
+            self._refuse("aodi studio answers only requests to 127.0.0.1")
+            return False
+        given = self.headers.get("X-Aodi-Token") or query.get("token", "")
+        if not secrets.compare_digest(given.encode(), self.studio.token.encode()):
+            self._refuse("aodi studio: missing or wrong token; open the URL it printed")
+            return False
+        return True
+
+    def _route(self) -> tuple[str, dict[str, str]]:
+        parts = urllib.parse.urlsplit(self.path)
+        query = dict(urllib.parse.parse_qsl(parts.query))
+        return parts.path, query
+
+    def do_GET(self) -> None:
+        path, query = self._route()
+        if not self._allowed(query):
+            return
+        if path in ("/", "/index.html"):
+            page = _static("index.html").decode().replace("{{TOKEN}}", self.studio.token)
+            self._send(HTTPStatus.OK, _TYPES[".html"], page.encode())
+        elif path == "/static/plotly.min.js":
+            self._send(HTTPStatus.OK, _TYPES[".js"], self.studio.plotly())
+        elif path.startswith("/static/") and path.removeprefix("/static/") in STATIC:
+            name = path.removeprefix("/static/")
+            self._send(HTTPStatus.OK, _TYPES[Path(name).suffix], _static(name))
+        elif path == "/api/document":
+            s = self.studio.session
+            body = {"document": s.document, "source": s.source, "factory": s.factory,
+                    "uncertain": s.uncertain}  # fmt: skip
+            self._send(*_json(body))
+        else:
+            self._send(HTTPStatus.NOT_FOUND, "text/plain; charset=utf-8", b"not found")
+
+    def do_POST(self) -> None:
+        path, query = self._route()
+        if not self._allowed(query):
+            return
+        try:
+            size = int(self.headers.get("Content-Length") or 0)
+        except ValueError:
+            size = -1
+        if not 0 <= size <= MAX_BODY_BYTES:
+            self._send(*_json({"error": "the request body is too large or malformed"},
+                              HTTPStatus.REQUEST_ENTITY_TOO_LARGE))  # fmt: skip
+            return
+        body = self.rfile.read(size)
+        try:
+            self._send(*self.studio.api(path, query, body))
+        except ConnectionError:  # the page went away (closed, reloaded) before the answer
+            pass
+        except AodiError as exc:
+            self._send(*_json({"error": " ".join(str(exc).split())}, HTTPStatus.BAD_REQUEST))
+        except Exception as exc:  # never stop the server; say what happened
+            message = f"internal error ({type(exc).__name__}: {exc}); please report it"
+            print(f"aodi studio: {message}", file=sys.stderr)
+            self._send(*_json({"error": message}, HTTPStatus.INTERNAL_SERVER_ERROR))
+
+
 def _handler(server: StudioServer) -> type[BaseHTTPRequestHandler]:
     """The request handler class bound to *server*."""
-
-    class Handler(BaseHTTPRequestHandler):
-        server_version = "aodi-studio"
-
-        def log_message(self, format: str, *args: Any) -> None:
-            pass  # quiet: the terminal shows the URL and errors only
-
-        def _send(self, status: int, ctype: str, body: bytes, filename: str = "") -> None:
-            self.send_response(status)
-            self.send_header("Content-Type", ctype)
-            self.send_header("Content-Length", str(len(body)))
-            self.send_header("Cache-Control", "no-store")
-            self.send_header("X-Content-Type-Options", "nosniff")
-            if filename:
-                self.send_header("Content-Disposition", f'attachment; filename="{filename}"')
-            self.end_headers()
-            self.wfile.write(body)
-
-        def _refuse(self, why: str) -> None:
-            self._send(HTTPStatus.FORBIDDEN, "text/plain; charset=utf-8", why.encode())
-
-        def _allowed(self, query: dict[str, str]) -> bool:
-            host = (self.headers.get("Host") or "").lower()
-            if host not in (f"127.0.0.1:{server.port}", f"localhost:{server.port}"):
-                self._refuse("aodi studio answers only requests to 127.0.0.1")
-                return False
-            given = self.headers.get("X-Aodi-Token") or query.get("token", "")
-            if not secrets.compare_digest(given.encode(), server.token.encode()):
-                self._refuse("aodi studio: missing or wrong token; open the URL it printed")
-                return False
-            return True
-
-        def _route(self) -> tuple[str, dict[str, str]]:
-            parts = urllib.parse.urlsplit(self.path)
-            query = dict(urllib.parse.parse_qsl(parts.query))
-            return parts.path, query
-
-        def do_GET(self) -> None:
-            path, query = self._route()
-            if not self._allowed(query):
-                return
-            if path in ("/", "/index.html"):
-                page = _static("index.html").decode().replace("{{TOKEN}}", server.token)
-                self._send(HTTPStatus.OK, _TYPES[".html"], page.encode())
-            elif path == "/static/plotly.min.js":
-                self._send(HTTPStatus.OK, _TYPES[".js"], server.plotly())
-            elif path.startswith("/static/") and path.removeprefix("/static/") in STATIC:
-                name = path.removeprefix("/static/")
-                self._send(HTTPStatus.OK, _TYPES[Path(name).suffix], _static(name))
-            elif path == "/api/document":
-                s = server.session
-                body = {"document": s.document, "source": s.source, "factory": s.factory,
-                        "uncertain": s.uncertain}  # fmt: skip
-                self._send(*_json(body))
-            else:
-                self._send(HTTPStatus.NOT_FOUND, "text/plain; charset=utf-8", b"not found")
-
-        def do_POST(self) -> None:
-            path, query = self._route()
-            if not self._allowed(query):
-                return
-            try:
-                size = int(self.headers.get("Content-Length") or 0)
-            except ValueError:
-                size = -1
-            if not 0 <= size <= MAX_BODY_BYTES:
-                self._send(*_json({"error": "the request body is too large or malformed"},
-                                  HTTPStatus.REQUEST_ENTITY_TOO_LARGE))  # fmt: skip
-                return
-            body = self.rfile.read(size)
-            try:
-                self._send(*server.api(path, query, body))
-            except ConnectionError:  # the page went away (closed, reloaded) before the answer
-                pass
-            except AodiError as exc:
-                self._send(*_json({"error": " ".join(str(exc).split())}, HTTPStatus.BAD_REQUEST))
-            except Exception as exc:  # never stop the server; say what happened
-                message = f"internal error ({type(exc).__name__}: {exc}); please report it"
-                print(f"aodi studio: {message}", file=sys.stderr)
-                self._send(*_json({"error": message}, HTTPStatus.INTERNAL_SERVER_ERROR))
-
-    return Handler
+    return type("Handler", (_Handler,), {"studio": server})
 
 
 def serve(

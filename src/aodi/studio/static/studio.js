@@ -17,6 +17,7 @@ const state = {
   candidates: [],
   uncertain: null,    // the [uncertain] tables of a campaign file
   seq: 0,             // edits sent, for the max-Ts answers
+  edits: 0,           // edits made (valid or not), for the messages
 };
 // One request in flight; edits made meanwhile are coalesced into the next one.
 let inflight = false;
@@ -253,24 +254,29 @@ function schedule() {
   clearTimeout(maxTsTimer);
   clearTimeout(campaignTimer);
   clearErrors();
+  const seq = ++state.edits;  // the editors' state this answer will be about
   try { doc = readForm(); }
   catch (e) {
     if (e instanceof FieldError) { showError(e.message, e.input); return; }
     throw e;
   }
-  if (inflight) { pending = { doc, t0: performance.now() }; return; }
-  send(doc, performance.now());
+  if (inflight) { pending = { doc, t0: performance.now(), seq }; return; }
+  send(doc, performance.now(), seq);
 }
 
-async function send(doc, t0) {
+async function send(doc, t0, seq) {
   inflight = true; window.__aodiIdle = false;
   $("status").textContent = "computing...";
   try {
     const t1 = performance.now();
     const r = await post("/api/evaluate", doc);
     const body = await r.json();
-    if (!r.ok) { showError(body.error); }
+    // an answer about an older state of the editors draws (feedback while dragging) but
+    // leaves the messages to the answer about the current one
+    const current = seq === state.edits;
+    if (!r.ok) { if (current) showError(body.error); }
     else {
+      if (current) clearErrors();
       state.lastGood = doc; state.lastResult = decode(body.result);
       const t2 = performance.now();
       await render(body.result);
@@ -287,7 +293,7 @@ async function send(doc, t0) {
     showError(`the studio server did not answer (${e}); is it still running?`);
   } finally {
     inflight = false;
-    if (pending) { const p = pending; pending = null; send(p.doc, p.t0); }
+    if (pending) { const p = pending; pending = null; send(p.doc, p.t0, p.seq); }
     else window.__aodiIdle = true;
   }
 }
