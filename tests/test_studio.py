@@ -206,6 +206,9 @@ def test_gp_identified_from_an_uploaded_csv(session):
     document["primary"]["identify"]["data"] = "upload:../../etc/passwd"
     with pytest.raises(ConfigError, match="uploaded file"):
         session.evaluate(document)
+    document["primary"]["identify"]["data"] = "/etc/passwd"  # any other file of the disk
+    with pytest.raises(ConfigError, match="reads only an uploaded CSV"):
+        session.evaluate(document)
     with pytest.raises(ConfigError, match="CSV"):
         session.save_upload("data.exe", b"1")
 

@@ -212,6 +212,9 @@ class StudioSession:
         plant = self.document.get("plant", {})
         self.factory: str | None = plant.get("factory") if isinstance(plant, dict) else None
         self._uploads = tempfile.TemporaryDirectory(prefix="aodi-studio-")
+        primary = self.document.get("primary", {})
+        ident = primary.get("identify") if isinstance(primary, dict) else None
+        self._own_data = ident.get("data") if isinstance(ident, dict) else None
         #: The ``[uncertain.NAME]`` tables of a campaign file (the page's uncertainty box).
         self.uncertain: dict[str, Any] | None = None
         self._generation = 0  # a quick campaign stops when a newer one starts
@@ -272,6 +275,11 @@ class StudioSession:
                 name = ident["data"].removeprefix("upload:")
                 if Path(name).name != name or not (Path(self._uploads.name) / name).is_file():
                     raise ConfigError("primary.identify.data: no such uploaded file; upload it")
+            elif ident["data"] != self._own_data:  # the page reads no other file of the disk
+                raise ConfigError(
+                    "primary.identify.data: the studio reads only an uploaded CSV or the data "
+                    "file of the file it was started with; upload the CSV"
+                )
         digital = document.get("digital") or {}
         if not isinstance(digital, Mapping):
             raise ConfigError("digital: give ts (s) and method")
