@@ -8,6 +8,7 @@ dragged line stands for, read back from the plot's axis).
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 import tomllib
@@ -27,10 +28,17 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
 
 
 @pytest.fixture(scope="module")
-def page():
-    server = StudioServer(StudioSession()).start()
+def browser():
     with sync_api.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def page(browser):
+    server = StudioServer(StudioSession()).start()
+    if True:
         pg = browser.new_page(viewport={"width": 1500, "height": 1300}, accept_downloads=True)
         pg.errors = []  # type: ignore[attr-defined]
         pg.requests = []  # type: ignore[attr-defined]
@@ -39,7 +47,7 @@ def page():
         pg.goto(server.url)
         wait_answer(pg, 0)
         yield pg
-        browser.close()
+        pg.close()
     server.stop()
 
 
@@ -128,6 +136,17 @@ def test_a_kept_candidate_is_overlaid_and_a_saved_file_reads_back(page, tmp_path
     data = tomllib.loads(path.read_text())
     assert data["filter"]["eps"] == float(page.input_value("#filter-eps"))
     assert data["primary"]["den"] == [1.0, 0.8761]
+    # aodi analyze on the saved file: the verdict and the margins the page shows
+    from aodi.cli import main
+
+    assert main(["analyze", str(path), "--output", str(tmp_path / "a.json")]) == 0
+    summary = json.loads((tmp_path / "a.json").read_text())["summary"]
+    assert page.inner_text("#v-stable .value") == ("STABLE" if summary["stability"]["stable"]
+                                                   else "UNSTABLE")  # fmt: skip
+    shown_pm = float(page.inner_text("#v-pm .value").split()[0])
+    assert shown_pm == pytest.approx(summary["margins"]["phase_margin"], rel=1e-3)  # 4 digits
+    shown_dm = float(page.inner_text("#v-dm .value").split()[0])
+    assert shown_dm == pytest.approx(summary["delay_margin"], rel=1e-3)
 
 
 def test_the_report_button_downloads_the_command_lines_report(page, tmp_path):
@@ -140,3 +159,84 @@ def test_the_report_button_downloads_the_command_lines_report(page, tmp_path):
     assert info.value.suggested_filename == "report.html"
     margins = page.evaluate("document.getElementById('p-bode').layout.annotations.map(a => a.text)")
     assert any(t.startswith("max |S| = 1/") for t in margins)
+
+
+def test_no_console_error_and_the_page_is_not_blank(browser, tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    server = StudioServer(StudioSession()).start()
+    pg = browser.new_page(viewport={"width": 1500, "height": 1300})
+    try:
+        console: list[str] = []
+        pg.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
+        refused = pg.goto(server.url.split("?")[0])  # without the token
+        assert refused is not None and refused.status == 403
+        pg.goto(server.url)
+        wait_answer(pg, 0)
+        pg.wait_for_timeout(500)
+        shot = tmp_path / "page.png"
+        pg.screenshot(path=str(shot))
+    finally:
+        pg.close()
+        server.stop()
+    assert [c for c in console if "403" not in c] == []  # the refused load above logs one
+    pixels = np.asarray(Image.open(shot).convert("L"), dtype=float)
+    assert pixels.std() > 20  # plots, text and cards, not a blank page
+
+
+def test_the_eps_slider_flips_the_verdict_at_the_closed_form_boundary(browser):
+    # G = Gp e^(-tau s), Gp = 1/(s + 1), tau = 0.1: L = e^(-0.1 s)/(eps s) is stable iff
+    # eps > 2 tau / pi = 0.0637, with the delay margin pi eps / 2 - tau
+    gp = {"num": [1.0], "den": [1.0, 1.0]}
+    doc = {"plant": {**gp, "delay": 0.1}, "primary": gp, "filter": {"eps": 0.2},
+           "simulation": {"t_final": 5.0, "dt": 0.001, "reference_start": 1.0}}  # fmt: skip
+    server = StudioServer(StudioSession(doc)).start()
+    pg = browser.new_page(viewport={"width": 1500, "height": 1300})
+    try:
+        pg.goto(server.url)
+        wait_answer(pg, 0)
+        seen = set()
+        for eps in (0.07, 0.065, 0.0625, 0.06):  # the slider moves in steps of 10^0.01
+            n = answers(pg)
+            pg.eval_on_selector(
+                "#eps-slider",
+                "(el, v) => { el.value = v; el.dispatchEvent(new Event('input')); }",
+                math.log10(eps),
+            )
+            wait_answer(pg, n)
+            shown = float(pg.input_value("#filter-eps"))
+            assert shown == pytest.approx(eps, rel=0.012)  # within half a slider step
+            stable = shown > 2 * 0.1 / math.pi
+            seen.add(stable)
+            word = pg.inner_text("#v-stable .value")
+            assert word == ("STABLE" if stable else "UNSTABLE"), (shown, word)
+            if stable:
+                margin = float(pg.inner_text("#v-dm .value").split()[0])
+                assert margin == pytest.approx(math.pi * shown / 2 - 0.1, rel=2e-3)
+        assert seen == {True, False}  # both sides of the boundary
+    finally:
+        pg.close()
+        server.stop()
+
+
+BAD_FIELDS = [  # (field, bad value, the fieldset whose message says why)
+    ("#plant-poles", "-1, x", "plant"), ("#plant-gain", "", "plant"),
+    ("#plant-delay", "-0.5", "plant"), ("#primary-num", "0", "primary"),
+    ("#primary-den", "1, -0.8761", "primary"), ("#filter-eps", "0", "filter"),
+    ("#filter-N", "0", "filter"), ("#digital-ts", "-1", "digital"),
+    ("#simulation-t_final", "-3", "simulation"), ("#simulation-dt", "0", "simulation"),
+]  # fmt: skip
+
+
+def test_bad_input_in_each_field_says_why_and_the_server_answers_the_next_edit(page):
+    for field, bad, table in BAD_FIELDS:
+        good = page.input_value(field)
+        page.fill(field, bad)
+        page.wait_for_function(f"document.getElementById('e-{table}').textContent.length > 0",
+                               timeout=30_000)  # fmt: skip
+        assert page.inner_text(f"#e-{table}"), field
+        assert page.evaluate("document.getElementById('p-bode').data.length") >= 4
+        edit(page, field, good)  # the server answers the next, valid edit
+        assert page.inner_text(f"#e-{table}") == "", field
+        assert page.inner_text("#v-stable .value") == "STABLE"

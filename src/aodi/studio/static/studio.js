@@ -18,6 +18,7 @@ const state = {
   uncertain: null,    // the [uncertain] tables of a campaign file
   seq: 0,             // edits sent, for the max-Ts answers
   edits: 0,           // edits made (valid or not), for the messages
+  lastTable: null,    // the table of the field edited last
 };
 // One request in flight; edits made meanwhile are coalesced into the next one.
 let inflight = false;
@@ -232,7 +233,9 @@ function tableOf(message) {
 }
 
 function showError(message, input) {
-  const table = input ? input.closest("fieldset").dataset.table : tableOf(message);
+  let table = input ? input.closest("fieldset").dataset.table : tableOf(message);
+  // a message that names no table is about the field the user just edited
+  if (table === "other" && state.lastTable) table = state.lastTable;
   $(`e-${table || "other"}`).textContent = message;
   if (input) input.classList.add("bad");
   $("status").textContent = "invalid input: the last valid design is shown";
@@ -683,6 +686,7 @@ async function start() {
   for (const el of document.querySelectorAll("#editors input[data-kind], #editors select")) {
     if (el.closest("#f-uncertain")) continue;  // the box reruns the campaign only
     el.addEventListener(el.tagName === "SELECT" ? "change" : "input", () => {
+      state.lastTable = el.closest("fieldset").dataset.table;
       if (el.id === "plant-form" || el.id === "primary-form") $(`f-${el.id.split("-")[0]}`).dataset.form = el.value;
       if (el.id === "filter-eps") { const v = Number(el.value); if (v > 0) $("eps-slider").value = Math.log10(v); }
       schedule();
