@@ -142,10 +142,7 @@ def test_a_factory_is_run_only_from_the_starting_file(tmp_path):
         "[primary]\nzeros = []\npoles = [-1.0, -2.0, -3.0, -4.0]\ngain = 24.0\n"
         "[filter]\neps = 0.5\nN = 4\n[simulation]\nt_final = 5.0\n"
     )
-    try:
-        s = StudioSession.from_file(path)
-    except ConfigError as exc:  # the factory's parameter names are its own
-        pytest.skip(f"factory parameters differ: {exc}")
+    s = StudioSession.from_file(path)  # cart_plant(m1, m2, k1, k2, b1, b2, delay)
     document = copy.deepcopy(s.document)
     document["plant"]["parameters"]["k1"] = 1.2  # the file's own factory: allowed
     assert s.evaluate(document).payload["verdicts"]["stable"] in (True, False)
