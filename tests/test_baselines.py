@@ -15,6 +15,7 @@ from aodi.examples import rohrs
 from aodi.loop import Loop
 from aodi.models import TransferFunction
 from aodi.signals import constant, sinusoid
+from documents import assert_round_trip
 
 #: Rohrs' excitation r = 0.3 + 1.85 sin(16.1 t)
 ROHRS_R = sinusoid(1.85, 16.1, 0.3)
@@ -49,7 +50,11 @@ def test_constant_reference_stays_bounded():
 
 def test_compare_rohrs_cli(tmp_path, capsys):
     assert main(["compare", "rohrs", "--out", str(tmp_path / "c"), "--json"]) == 0
-    data = json.loads(capsys.readouterr().out)
+    text = capsys.readouterr().out
+    data = json.loads(text)
+    c = assert_round_trip(text, "comparison")
+    assert c.runs["mrac"]["rohrs_sine"].diverged  # read back as the runs' metrics
+    assert (tmp_path / "c" / "comparison.json").read_text().strip() == text.strip()
     assert set(data["runs"]) == {"aodi", "mrac", "l1", "pid", "dob", "adrc"}
     assert set(data["delay_margins"]) == set(data["runs"]) and data["threshold"] == 1e3
     aodi, mrac = data["runs"]["aodi"], data["runs"]["mrac"]

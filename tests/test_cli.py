@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from aodi.cli import main
+from documents import assert_round_trip
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -130,6 +131,8 @@ def test_reproduce_rohrs_writes_everything(tmp_path, capsys):
         assert (out / f).stat().st_size > 0
     data = json.loads((out / "metrics.json").read_text())
     assert data["example"] == "rohrs" and data["settings"]["EPS"] == 0.1
+    rep = assert_round_trip((out / "metrics.json").read_text(), "reproduction")
+    assert rep.results.summary.stability.stable  # the typed tree, read back
     assert {c["verdict"] for c in data["claims"]} <= {"confirmed", "contradicted", "not-checkable"}
     assert "claims:" in capsys.readouterr().out
 

@@ -44,6 +44,11 @@ def test_every_python_block_of_a_page_runs(page, tmp_path, monkeypatch):
 
         rohrs = str(DOCS.parent / "examples" / "rohrs.toml")
         assert main(["export", rohrs, "--ts", "0.001", "--fmu", "--out", "build/fmu"]) == 0
+    if page.name == "library.md":  # its load() example reads what its command writes
+        from aodi.cli import main
+
+        rohrs = str(DOCS.parent / "examples" / "rohrs.toml")
+        assert main(["analyze", rohrs, "-o", "rohrs.analysis.json"]) == 0
     namespace: dict[str, object] = {}  # the blocks of one page share it, as a reader would
     for i, block in enumerate(_blocks(page)):
         exec(compile(block, f"{page.name} (python block {i + 1})", "exec"), namespace)
@@ -84,3 +89,4 @@ def test_the_reference_covers_every_public_name():
                for n in p.documented]  # fmt: skip
     callables = [id(o) for o in objects if callable(o)]
     assert len(callables) == len(set(callables))
+

@@ -2,7 +2,8 @@
 
 * The input files (analysis, tune, campaign) from their pydantic models: every key
   with its type, default and constraints, table by table.
-* The JSON documents the commands write from the result dataclasses they serialise
+* The JSON documents the commands write, kind by kind (:data:`aodi.report.schema.KINDS`),
+  with their versions and JSON Schema files, then the result dataclasses they serialise
   (:func:`aodi.report.serialize.to_json`): every field with its type and the
   description of the class's numpydoc ``Attributes`` section, nested types after.
 """
@@ -19,6 +20,8 @@ from typing import Any
 from numpydoc.docscrape import NumpyDocString
 from pydantic import BaseModel
 
+from aodi.report.schema import field_types
+
 INPUTS = [
     (
         "Analysis file (`aodi analyze`, `aodi design`, `aodi export`, `aodi studio`)",
@@ -31,23 +34,6 @@ CAMPAIGN = [
     ("[campaign]", "aodi.campaign.spec:CampaignOptions"),
     ("[uncertain.NAME] (one table a parameter)", "aodi.campaign.spec:Uncertain"),
 ]
-OUTPUTS = [
-    (
-        '`aodi analyze` / `aodi design`: `{"config": path, "summary": LoopSummary}`',
-        "aodi.summary:LoopSummary",
-    ),
-    (
-        '`aodi export --json`: `{"files": [paths], "export": ExportResult}`',
-        "aodi.deploy.export:ExportResult",
-    ),
-    ('`aodi export --fmu --json`: `{"fmu": FMUExport}`', "aodi.deploy.fmu:FMUExport"),
-    ("`aodi compare`: `comparison.json`, a Comparison", "aodi.baselines.compare:Comparison"),
-    ("`aodi campaign`: `summary.json`, a CampaignSummary", "aodi.campaign.summary:CampaignSummary"),
-    ('`aodi tune`: `{"config", "plants", "result": TuneResult}`', "aodi.tuning:TuneResult"),
-    ("`aodi identify --json`: an SRIVCResult", "aodi.identification.srivc:SRIVCResult"),
-]
-
-
 def _load(path: str) -> Any:
     import importlib
 
@@ -125,7 +111,7 @@ def _dataclass_tables(root: type) -> list[str]:
         if cls in seen:
             continue
         seen.append(cls)
-        hints = typing.get_type_hints(cls)
+        hints = field_types(cls)
         desc = _attributes(cls)
         out += ["", f"**{cls.__name__}** (`{cls.__module__}.{cls.__qualname__}`)", "",
                 "| field | type | meaning |", "| --- | --- | --- |"]  # fmt: skip
@@ -139,6 +125,36 @@ def _dataclass_tables(root: type) -> list[str]:
                     if dataclasses.is_dataclass(inner) and inspect.isclass(inner):
                         todo.append(inner)
     return out
+
+
+def _documents() -> list[str]:
+    from aodi.campaign.evaluate import TABLE_SCHEMA
+    from aodi.report.schema import KINDS, schema_file
+
+    lines = ["## JSON documents", "",
+             "Every document's first field names its kind and version, `\"schema\": "
+             "\"aodi.<kind>/<major>.<minor>\"`. A renamed, removed or retyped field bumps the "
+             "major version, an added field the minor; `CHANGELOG.md` lists every change and "
+             "how to migrate. `aodi.report.serialize.load(path)` checks a document against "
+             "its JSON Schema (draft 2020-12, generated from the result types and shipped in "
+             "the package as `aodi/report/schemas/`) and returns the typed result that was "
+             "written; a document of aodi 0.2.0 (no `schema` field) reads as version 1.0, and "
+             "one of aodi 0.1.0 or of another major version is refused by name.", "",
+             "| kind | version | written by | JSON Schema |",
+             "| --- | --- | --- | --- |"]  # fmt: skip
+    for k in KINDS.values():
+        rel = Path("..", "..", "src", "aodi", "report", "schemas", schema_file(k).name)
+        lines.append(f"| `{k.name}` | `{k.id}` | {_cell(k.written_by)} | "
+                     f"{{download}}`{schema_file(k).name} <{rel.as_posix()}>` |")  # fmt: skip
+    lines += ["", "A campaign's table (every `parts/*.parquet`) names its version, "
+              f"`{TABLE_SCHEMA}`, in its Parquet metadata under the key `aodi.schema`; its "
+              "columns are `sample`, one per uncertain parameter, and the fields of "
+              "`SampleRow` below. The nominal plant's row is `nominal.arrow` (an Arrow IPC "
+              "file of the same schema, read by `aodi.campaign.read_nominal`), so every "
+              "Parquet file under a campaign folder holds samples only.", ""]  # fmt: skip
+    for k in KINDS.values():
+        lines += [f"### `{k.id}`: {_cell(k.written_by)}", *_dataclass_tables(k.root), ""]
+    return lines
 
 
 def page() -> str:
@@ -158,9 +174,7 @@ def page() -> str:
                 lines += [f"`{sub}`", "", *_model_table(_load(model)), ""]
         else:
             lines += [*_model_table(_load(path)), ""]
-    lines += ["## JSON documents", ""]
-    for title, path in OUTPUTS:
-        lines += [f"### {title}", *_dataclass_tables(_load(path)), ""]
+    lines += _documents()
     return "\n".join(lines) + "\n"
 
 

@@ -157,6 +157,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
 def _run_analyze(args: argparse.Namespace) -> int:
     from .config import load_config
     from .report.loop import write_loop_report
+    from .report.schema import AnalysisDocument
     from .report.serialize import write_json
     from .report.text import verdict_lines
     from .summary import summarize
@@ -166,11 +167,11 @@ def _run_analyze(args: argparse.Namespace) -> int:
     with cfg.limits.applied():
         s = summarize(cfg.design, cfg.G, t_final=sim.t_final, dt=sim.dt,
                       reference_start=sim.reference_start)  # fmt: skip
-    document = {"config": str(args.config), "summary": s}
+    document = AnalysisDocument(config=str(args.config), summary=s)
     head = [f"Gp(s) = {cfg.design.Gp}"] if args.command == "design" else []
     tail = []
     if args.out is not None:
-        write_loop_report(s, args.out, document, title=f"AOD-DI analysis of {args.config.name}")
+        write_loop_report(document, args.out, title=f"AOD-DI analysis of {args.config.name}")
         tail.append(f"wrote {args.out}/ (report.html, report.md, figures)")
     output = args.output or (
         args.out / "analysis.json" if args.out else args.config.with_suffix(".analysis.json")
@@ -215,6 +216,7 @@ def _run_identify(args: argparse.Namespace) -> int:
 
 def _run_tune(args: argparse.Namespace) -> int:
     from .config import load_tune_config
+    from .report.schema import TuneDocument
     from .report.serialize import write_json
     from .tuning import tune
 
@@ -225,7 +227,7 @@ def _run_tune(args: argparse.Namespace) -> int:
                    required=opt.required, eps_range=(opt.eps_min, opt.eps_max),
                    points=opt.points, progress=sys.stderr.isatty())  # fmt: skip
     unit = " s" if res.margin_kind == "delay" else ""
-    document = {"config": str(args.config), "plants": list(cfg.names), "result": res}
+    document = TuneDocument(config=str(args.config), plants=tuple(cfg.names), result=res)
     output = args.output or args.config.with_suffix(".tune.json")
     write_json(output, document)
     lines = [
@@ -263,6 +265,7 @@ def _run_export(args: argparse.Namespace) -> int:
     from .config import load_config
     from .deploy.export import export
     from .report.files import write_files
+    from .report.schema import ExportDocument
     from .report.text import export_lines
 
     cfg = load_config(args.config)
@@ -273,7 +276,7 @@ def _run_export(args: argparse.Namespace) -> int:
                      u_max=args.u_max, single=args.float, method=args.method,
                      computation_delay=args.computation_delay)  # fmt: skip
     files = write_files(args.out, res.sources)
-    return _emit(args, {"files": files, "export": res}, export_lines(res, files))
+    return _emit(args, ExportDocument(files=tuple(files), export=res), export_lines(res, files))
 
 
 def _studio_arguments(p: argparse.ArgumentParser) -> None:
@@ -296,6 +299,7 @@ def _run_studio(args: argparse.Namespace) -> int:
 
 def _run_export_fmu(args: argparse.Namespace, cfg: Any) -> int:
     from .deploy.fmu import export_fmu
+    from .report.schema import FMUDocument
     from .report.text import fmu_lines
 
     if args.float:
@@ -305,7 +309,7 @@ def _run_export_fmu(args: argparse.Namespace, cfg: Any) -> int:
         res = export_fmu(cfg.design, cfg.G, args.ts, args.out, version=args.fmi,
                          prefix=args.prefix, u_min=args.u_min, u_max=args.u_max,
                          method=args.method, computation_delay=args.computation_delay)  # fmt: skip
-    code = _emit(args, {"fmu": res}, fmu_lines(res))
+    code = _emit(args, FMUDocument(fmu=res), fmu_lines(res))
     if not (res.at_ts.ok and res.at_non_integer.ok):  # the FMU disagrees with aodi: a bug
         print("aodi: internal error: the FMU failed its verification (see above)", file=sys.stderr)
         return EXIT_INTERNAL

@@ -16,6 +16,7 @@ __all__ = [
     "ConfigError",
     "ConvergenceWarning",
     "DelayError",
+    "DocumentError",
     "IdentificationError",
     "ModelError",
     "NumericalError",
@@ -79,6 +80,11 @@ class ResourceLimitError(AodiError, ValueError):
 
     The message names the limit, the estimate and how to raise the limit.
     """
+
+
+class DocumentError(AodiError, ValueError):
+    """A JSON document or Parquet table that cannot be read: not aodi's, of another
+    version, or not of its schema (the message names the field and the version)."""
 
 
 class IdentificationError(AodiError, ValueError):

@@ -35,6 +35,7 @@ from .spec import CampaignSpec
 
 __all__ = [
     "METRICS",
+    "TABLE_SCHEMA",
     "TRACE_POINTS",
     "TRACE_POOL",
     "SampleRow",
@@ -116,8 +117,17 @@ class SampleRow:
         return TimeResponse(t=np.asarray(self.trace_t), signals={"e": np.asarray(self.trace_e)})
 
 
+#: The version of the campaign table, in every Parquet file's metadata under the key
+#: ``aodi.schema`` (the same rules as the JSON documents: a renamed, removed or retyped
+#: column bumps the major version, an added one the minor; ``CHANGELOG.md`` lists them).
+#: Version 1.0 is the table aodi 0.2.0 wrote (without this metadata).
+TABLE_SCHEMA = "aodi.campaign-table/1.0"
+
+
 def row_schema(names: Sequence[str]) -> pa.Schema:
     """The Parquet schema of :class:`SampleRow` with the parameter columns *names*.
+
+    Its metadata names the table's version: ``{b"aodi.schema": TABLE_SCHEMA}``.
 
     Parameters
     ----------
@@ -135,7 +145,7 @@ def row_schema(names: Sequence[str]) -> pa.Schema:
     fields += [pa.field(m, pa.float64()) for m in METRICS]
     fields.append(pa.field("error", pa.string()))
     fields += [pa.field(t, pa.list_(pa.float64())) for t in ("trace_t", "trace_e")]
-    return pa.schema(fields)
+    return pa.schema(fields, metadata={b"aodi.schema": TABLE_SCHEMA.encode()})
 
 
 def sample_grid(spec: CampaignSpec) -> np.ndarray:

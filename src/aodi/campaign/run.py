@@ -1,9 +1,12 @@
 """Running a campaign: chunks of samples on a local or remote Dask cluster, one Parquet part each.
 
 The folder holds ``manifest.json`` (the specification's hash, the sample
-count), ``nominal.parquet`` (the nominal plant's row, computed first) and
+count), ``nominal.arrow`` (the nominal plant's row, computed first, in the
+table's schema but as an Arrow IPC file, so that a reader of every
+``**/*.parquet`` under the folder gets samples only) and
 ``parts/part-START-STOP.parquet``, each written to a temporary name and
-renamed when complete. A rerun reads which samples the parts
+renamed when complete. Every table names its version in its metadata
+(:data:`~aodi.campaign.evaluate.TABLE_SCHEMA`). A rerun reads which samples the parts
 already hold and computes only the rest, so a campaign killed at any moment
 (client or worker) ends, when rerun, with exactly the table an uninterrupted
 run gives. A folder made from a different specification is refused unless
@@ -27,18 +30,21 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pyarrow as pa
+import pyarrow.feather as feather
 import pyarrow.parquet as pq
 from tqdm import tqdm
 
-from ..errors import ConfigError
-from .evaluate import SampleRow, evaluate_chunk, evaluate_nominal, row_schema
+from ..errors import ConfigError, DocumentError
+from .evaluate import TABLE_SCHEMA, SampleRow, evaluate_chunk, evaluate_nominal, row_schema
 from .spec import CampaignSpec
 
 __all__ = ["RunInfo", "read_nominal", "read_table", "rows_of", "run_campaign", "table_schema"]
 
 _PART = re.compile(r"^part-(\d+)-(\d+)\.parquet$")
 MANIFEST = "manifest.json"
-NOMINAL = "nominal.parquet"
+NOMINAL = "nominal.arrow"
+#: Where aodi 0.2.0 kept the nominal row (a Parquet file beside the parts; moved when found).
+LEGACY_NOMINAL = "nominal.parquet"
 
 
 def table_schema(spec: CampaignSpec) -> pa.Schema:
@@ -99,6 +105,7 @@ def _prepare(spec: CampaignSpec, out: Path, force: bool) -> Path:
                 )
             shutil.rmtree(parts, ignore_errors=True)
             (out / NOMINAL).unlink(missing_ok=True)
+            (out / LEGACY_NOMINAL).unlink(missing_ok=True)
     elif out.exists() and any(out.iterdir()) and not force:
         raise ConfigError(f"{out} exists and is not a campaign folder; use an empty or new folder")
     parts.mkdir(parents=True, exist_ok=True)
@@ -231,8 +238,12 @@ def run_campaign(
     missing = sorted(set(range(spec.options.samples)) - _done(parts))
     chunks = list(_chunks(missing, spec.options.chunk))
     t0 = time.perf_counter()
+    _move_legacy_nominal(out)
     if not (out / NOMINAL).exists():
-        _write_rows(out / NOMINAL, spec, [evaluate_nominal(spec)])
+        table = pa.Table.from_pylist([evaluate_nominal(spec).record()], schema=table_schema(spec))
+        tmp = out / f".{NOMINAL}.tmp"
+        feather.write_feather(table, tmp)
+        os.replace(tmp, out / NOMINAL)
     local = scheduler is None and (workers <= 1 or len(chunks) <= 2)
     with tqdm(total=len(missing), desc="campaign", unit="sample", disable=not progress,
               file=sys.stderr) as bar:  # fmt: skip
@@ -244,6 +255,31 @@ def run_campaign(
     return RunInfo(n_samples=spec.options.samples, n_done=len(_done(parts)),
                    n_computed=len(missing), seconds=time.perf_counter() - t0, workers=used,
                    scheduler=scheduler)  # fmt: skip
+
+
+def _move_legacy_nominal(out: Path) -> None:
+    """A 0.2 folder's ``nominal.parquet`` rewritten as ``nominal.arrow`` (the same row)."""
+    old = out / LEGACY_NOMINAL
+    if old.exists():
+        tmp = out / f".{NOMINAL}.tmp"
+        feather.write_feather(pq.read_table(old), tmp)
+        os.replace(tmp, out / NOMINAL)
+        old.unlink()
+
+
+def _major(version: str) -> tuple[str, str]:
+    """``("aodi.campaign-table", "1")`` of ``aodi.campaign-table/1.0``."""
+    name, _, number = version.partition("/")
+    return name, number.split(".")[0]
+
+
+def _checked(table: pa.Table, path: Path) -> pa.Table:
+    """*table* if its version is one this aodi reads (0.2's tables carry none: 1.0)."""
+    version = (table.schema.metadata or {}).get(b"aodi.schema", TABLE_SCHEMA.encode()).decode()
+    if _major(version) != _major(TABLE_SCHEMA):
+        raise DocumentError(f"{path} is a table of {version}; this aodi reads {TABLE_SCHEMA} "
+                            "(see CHANGELOG.md)")  # fmt: skip
+    return table
 
 
 def read_nominal(out: Path, spec: CampaignSpec) -> SampleRow | None:
@@ -261,10 +297,14 @@ def read_nominal(out: Path, spec: CampaignSpec) -> SampleRow | None:
     SampleRow or None
         The nominal row.
     """
-    path = Path(out) / NOMINAL
+    out = Path(out)
+    path = out / NOMINAL
     if not path.exists():
-        return None
-    return rows_of(pq.read_table(path), spec)[0]
+        legacy = out / LEGACY_NOMINAL
+        if not legacy.exists():
+            return None
+        return rows_of(_checked(pq.read_table(legacy), legacy), spec)[0]
+    return rows_of(_checked(feather.read_table(path), path), spec)[0]
 
 
 def rows_of(table: pa.Table, spec: CampaignSpec) -> list[SampleRow]:
@@ -308,5 +348,5 @@ def read_table(out: Path) -> pa.Table:
     files = sorted(f for f in (Path(out) / "parts").iterdir() if _PART.match(f.name))
     if not files:
         raise ConfigError(f"{out} holds no results yet")
-    table = pa.concat_tables([pq.read_table(f) for f in files])
+    table = pa.concat_tables([_checked(pq.read_table(f), f) for f in files])
     return table.sort_by("sample")

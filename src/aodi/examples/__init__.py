@@ -15,9 +15,10 @@ import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .claims import Reproduction, count_verdicts
+if TYPE_CHECKING:  # the claims module imports every example's result types: not at start-up
+    from .claims import Reproduction
 
 __all__ = ["EXAMPLES", "Example", "example_names", "reproduce", "reproduce_all"]
 
@@ -110,6 +111,8 @@ def example_names() -> list[str]:
 
 def _verdicts(name: str, out: Path, kwargs: dict[str, Any]) -> dict[str, int]:
     """Reproduce one example (in a worker process) and count its verdicts."""
+    from .claims import count_verdicts
+
     return count_verdicts(reproduce(name, out, **kwargs).claims)
 
 

@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING, Any, Literal
 from ..report.document import Document
 from ..report.files import save_figure, write_document, write_folder
 from ..report.serialize import write_json
+from .rohrs.compute import RohrsResults
+from .two_cart.compute import TwoCartResults
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -83,7 +85,7 @@ class Reproduction:
         The example's name.
     settings : mapping
         The named parameters of the example's model (``model.py``).
-    results : object
+    results : RohrsResults or TwoCartResults
         The example's result tree (its ``compute()``).
     claims : tuple of Claim
         The claims with verdicts and evidence.
@@ -91,7 +93,7 @@ class Reproduction:
 
     example: str
     settings: Mapping[str, Any]
-    results: Any
+    results: RohrsResults | TwoCartResults
     claims: tuple[Claim, ...]
 
 

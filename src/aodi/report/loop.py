@@ -9,12 +9,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from ..summary import LoopSummary
 from . import plotting
 from .document import Document
 from .files import save_figure, write_document, write_folder
+from .schema import AnalysisDocument
 from .serialize import write_json
 from .text import number_text as _fmt
 from .text import stability_word
@@ -136,21 +137,15 @@ def loop_document(s: LoopSummary, title: str) -> Document:
     return doc
 
 
-def write_loop_report(s: LoopSummary, out: Path, data: Any, *, title: str) -> list[Path]:
+def write_loop_report(document: AnalysisDocument, out: Path, *, title: str) -> list[Path]:
     """Write the figures (PNG, SVG), ``report.md``, ``report.html`` and ``analysis.json``.
-
-    *data* is the JSON document (anything :func:`aodi.report.serialize.to_json` takes;
-    ``aodi analyze`` gives the file's name and the summary). Returns the paths written.
-    Refuses an *out* that exists and is not a folder.
 
     Parameters
     ----------
-    s : LoopSummary
-        The loop, computed once.
+    document : AnalysisDocument
+        The file's name and the loop's summary, computed once (``analysis.json``).
     out : Path
         The report folder.
-    data : object
-        The JSON document (``analysis.json``).
     title : str
         The report's title.
 
@@ -164,11 +159,12 @@ def write_loop_report(s: LoopSummary, out: Path, data: Any, *, title: str) -> li
     NotADirectoryError
         If *out* exists and is not a folder (nothing is written).
     """
+    s = document.summary
 
     def fill(folder: Path) -> None:
         for stem, _, draw in FIGURES:
             save_figure(draw(s), folder, stem)
         write_document(folder, loop_document(s, title))
-        write_json(folder / "analysis.json", data)
+        write_json(folder / "analysis.json", document)
 
     return write_folder(out, fill)

@@ -512,11 +512,12 @@ class StudioSession:
             The self-contained HTML page.
         """
         from ..report.loop import write_loop_report
+        from ..report.schema import AnalysisDocument
 
         ev = self.evaluate(document)
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "report"
-            write_loop_report(ev.summary, out, {"config": self.source, "summary": ev.summary},
+            write_loop_report(AnalysisDocument(config=self.source, summary=ev.summary), out,
                               title=f"AOD-DI analysis of {Path(self.source).name}")  # fmt: skip
             return (out / "report.html").read_bytes()
 

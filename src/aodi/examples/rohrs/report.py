@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -54,7 +54,7 @@ def document(rep: Reproduction) -> Document:
     Document
         The report's content.
     """
-    res: RohrsResults = rep.results
+    res = cast(RohrsResults, rep.results)  # a Reproduction of this example holds its results
     doc = Document(TITLE)
     doc.heading("Models")
     doc.bullets(_models(res))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from ...noise import stationary_variance
 from ...report.document import Document
@@ -62,7 +62,7 @@ def document(rep: Reproduction) -> Document:
     Document
         The report's content.
     """
-    res: TwoCartResults = rep.results
+    res = cast(TwoCartResults, rep.results)  # a Reproduction of this example holds its results
     doc = Document(TITLE)
     doc.heading("Models")
     doc.bullets(_models(res))
