@@ -57,7 +57,8 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "within_subsection_order": "FileNameSortKey",
     "matplotlib_animations": False,
-    "image_scrapers": ("matplotlib", "aodi_gallery.figure_scraper"),
+    # aodi's scraper first: it leaves pyplot figures to the matplotlib scraper (which closes them)
+    "image_scrapers": ("aodi_gallery.figure_scraper", "matplotlib"),
     "capture_repr": (),
     "reset_modules": ("matplotlib",),
     "show_memory": False,

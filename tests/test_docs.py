@@ -90,3 +90,33 @@ def test_the_reference_covers_every_public_name():
     callables = [id(o) for o in objects if callable(o)]
     assert len(callables) == len(set(callables))
 
+
+def test_the_gallery_saves_each_figure_once(tmp_path):
+    # issue 28: the matplotlib scraper and aodi's both saved a pyplot figure; run the scrapers
+    # as conf.py orders them on a block that leaves one pyplot and one pyplot-free figure, then
+    # on a next block that makes none
+    pytest.importorskip("sphinx_gallery")
+    import aodi_gallery
+    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
+    from sphinx_gallery.scrapers import ImagePathIterator, matplotlib_scraper
+
+    conf_text = (DOCS / "conf.py").read_text()
+    order = re.search(r'"image_scrapers": \((.*?)\)', conf_text).group(1)
+    names = [n.strip().strip('"') for n in order.split(",") if n.strip()]
+    scrapers = {"matplotlib": matplotlib_scraper,
+                "aodi_gallery.figure_scraper": aodi_gallery.figure_scraper}  # fmt: skip
+    images = ImagePathIterator(str(tmp_path / "sphx_glr_x_{0:03}.png"))
+    fig, ax = plt.subplots()
+    ax.plot([0, 1])
+    own = Figure()
+    own.add_subplot().plot([1, 0])
+    block_vars = {"image_path_iterator": images, "example_globals": {"fig": fig, "own": own}}
+    conf = {"src_dir": str(tmp_path), "matplotlib_animations": (False, None),
+            "image_srcset": [], "builder_name": "html", "compress_images": ()}  # fmt: skip
+    for _ in range(2):  # a second block: nothing new to show
+        for name in names:
+            scrapers[name](None, block_vars, conf)
+    plt.close("all")
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == [
+        "sphx_glr_x_001.png", "sphx_glr_x_002.png"]  # fmt: skip
