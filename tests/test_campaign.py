@@ -20,6 +20,7 @@ from aodi.campaign import load_campaign, read_table, run_campaign
 from aodi.campaign.summary import wilson
 from aodi.cli import main
 from aodi.loop import ClosedLoop
+from processes import ends
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -130,13 +131,7 @@ def test_a_real_dask_cluster_gives_the_local_table(tmp_path):
         assert info.scheduler == address
         assert _rows(tmp_path / "remote") == _rows(tmp_path / "local")
     finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        ends(procs)  # terminated, killed if they do not stop: no scheduler or worker is left
 
 
 def test_a_folder_of_another_campaign_is_refused(tmp_path, capsys):

@@ -15,7 +15,6 @@ import math
 import re
 import signal
 import subprocess
-import sys
 import time
 import tomllib
 import urllib.error
@@ -30,6 +29,7 @@ from aodi.cli import main
 from aodi.errors import AodiError, ConfigError
 from aodi.studio import StudioServer, StudioSession, document_toml
 from aodi.studio.session import ROHRS, _series
+from processes import child
 
 ROOT = Path(__file__).resolve().parents[1]
 FIRST_ORDER = {
@@ -293,21 +293,35 @@ def test_the_command_refuses_bad_options_in_one_line(capsys, tmp_path):
 
 
 def test_the_command_serves_until_ctrl_c(tmp_path):
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "aodi.cli", "studio", str(ROOT / "examples" / "rohrs.toml"),
-         "--no-browser"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
-    try:
-        line = proc.stdout.readline()
-        url = re.search(r"http://127\.0\.0\.1:\d+/\?token=\S+", line)
-        assert url, line
-        assert _get(url.group(0))[0] == 200
-    finally:
-        proc.send_signal(signal.SIGINT)
+    # the child gets SIGINT's default handler even where this suite runs with SIGINT ignored
+    # (pytest &), and is killed if it does not stop: no studio is left serving (issue 28)
+    with child("aodi.cli", "studio", str(ROOT / "examples" / "rohrs.toml"), "--no-browser",
+               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:  # fmt: skip
+        try:
+            line = proc.stdout.readline()
+            url = re.search(r"http://127\.0\.0\.1:\d+/\?token=\S+", line)
+            assert url, line
+            assert _get(url.group(0))[0] == 200
+        finally:
+            proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err
     assert "stopped" in out and "Traceback" not in err
-    time.sleep(0)
+
+
+def test_ctrl_c_stops_the_studio_even_when_sigint_was_ignored(tmp_path):
+    # the situation of issue 28: this suite started as a background job, SIGINT ignored and
+    # inherited by its children; the child's handler is installed regardless
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with child("aodi.cli", "studio", str(ROOT / "examples" / "rohrs.toml"), "--no-browser",
+                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as proc:  # fmt: skip
+            assert "token=" in proc.stdout.readline()
+            proc.send_signal(signal.SIGINT)
+            out, _ = proc.communicate(timeout=30)
+    finally:
+        signal.signal(signal.SIGINT, old)
+    assert proc.returncode == 0 and "stopped" in out
 
 
 @pytest.mark.parametrize("name", ["rohrs", "delayed_first_order", "fopdt_dead_time",

@@ -38,7 +38,7 @@ def browser():
 @pytest.fixture(scope="module")
 def page(browser):
     server = StudioServer(StudioSession()).start()
-    if True:
+    try:
         pg = browser.new_page(viewport={"width": 1500, "height": 1300}, accept_downloads=True)
         pg.errors = []  # type: ignore[attr-defined]
         pg.requests = []  # type: ignore[attr-defined]
@@ -48,7 +48,8 @@ def page(browser):
         wait_answer(pg, 0)
         yield pg
         pg.close()
-    server.stop()
+    finally:
+        server.stop()
 
 
 def answers(pg) -> int:

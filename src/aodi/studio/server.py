@@ -115,15 +115,28 @@ class StudioServer:
         self._thread.start()
         return self
 
-    def serve_forever(self) -> None:
-        """Serve in this thread until Ctrl-C, then stop cleanly."""
+    def serve_forever(self, *, ready: Callable[[], None] | None = None) -> None:
+        """Serve in this thread until Ctrl-C, then stop cleanly.
+
+        Parameters
+        ----------
+        ready : callable, optional
+            Called first (to print the URL, open a browser), under the same Ctrl-C
+            guard: an interrupt as soon as the URL is out stops the studio cleanly too.
+        """
         try:
+            if ready is not None:
+                ready()
             self._httpd.serve_forever()
         except KeyboardInterrupt:
             pass
         finally:
-            self._httpd.server_close()
-            self.session.close()
+            self.close()
+
+    def close(self) -> None:
+        """Release the port and the uploads (after serving, or instead of it)."""
+        self._httpd.server_close()
+        self.session.close()
 
     def stop(self) -> None:
         """Stop serving and release the port and the uploads."""
@@ -299,10 +312,13 @@ def serve(
     """
     session = StudioSession() if path is None else StudioSession.from_file(path)
     server = StudioServer(session, port=port)
-    announce(f"aodi studio: {server.url}  (Ctrl-C stops it)")
-    if open_browser:
-        import webbrowser
 
-        webbrowser.open(server.url)
-    server.serve_forever()
+    def ready() -> None:
+        announce(f"aodi studio: {server.url}  (Ctrl-C stops it)")
+        if open_browser:
+            import webbrowser
+
+            webbrowser.open(server.url)
+
+    server.serve_forever(ready=ready)
     announce("aodi studio: stopped")
