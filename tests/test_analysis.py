@@ -2,6 +2,7 @@
 
 import itertools
 import math
+import re
 
 import control
 import numpy as np
@@ -388,6 +389,39 @@ def test_l1_splits_a_fast_oscillation_from_slow_modes_whose_moments_vanish():
     b = tracking_error_bound(loop)
     assert b.P_L1 == pytest.approx(ref, rel=1e-9)
     assert abs(b.P_L1 - ref) <= b.tail_bound + 1e-9 * ref
+
+
+def test_l1_answers_the_stiff_loop_of_issue_28_within_the_default_limits():
+    # issue 28's give-up from a hidden run of 220 random loops: a closed-loop pair near
+    # -118 +- 206 690j beside slow modes down to -0.26. The split was refused on rounding
+    # (its moment check's scale ignored the parts' own size), and one group then needed
+    # 2e7 steps of 1.9e-6 s. Against the modal reference above (per_period 30 and 60 agree
+    # to the last digit here: 1117.5819377603045).
+    G = TransferFunction.from_zpk([-0.261151], [-4.788899, -0.799332 + 0.793327j,
+                                                -0.799332 - 0.793327j], 156.750137)  # fmt: skip
+    Gp = TransferFunction.from_zpk([], [-0.288517 + 0.165249j, -0.288517 - 0.165249j,
+                                        -2.338745, -0.351003], 0.042119)  # fmt: skip
+    loop = ClosedLoop(AODIDesign.from_eps(Gp, 0.01718, 4), G)
+    lam = closed_loop_stability(loop).poles
+    fast = lam[np.argmax(np.abs(lam))]
+    assert fast.real == pytest.approx(-117.84, abs=0.01) and abs(fast.imag) > 2e5
+    t = loop.feedback_state_space
+    ref = _modal_l1(np.asarray(t.A), np.asarray(t.B)[:, 0], -np.asarray(t.C)[0],
+                    1.0 - float(t.D[0, 0]))  # fmt: skip
+    b = tracking_error_bound(loop)  # the default limits
+    assert b.P_L1 == pytest.approx(ref, rel=1e-9)
+    assert abs(b.P_L1 - ref) <= b.tail_bound + 1e-9 * ref
+
+
+def test_a_limit_message_names_a_need_above_its_limit():
+    # issue 28: "needs 2e+07 but the limit max_l1_steps is 20000000" read as a contradiction
+    from aodi.errors import ResourceLimitError
+    from aodi.limits import check_limit, override
+
+    with override(max_l1_steps=20_000_000), pytest.raises(ResourceLimitError) as info:
+        check_limit("max_l1_steps", 20_000_512, "the L1-norm integration")
+    need = float(re.search(r"needs (\S+) but", str(info.value)).group(1))
+    assert need > 20_000_000 and "needs 2.0001e+07 but" in str(info.value)  # 5 digits: 20 001 000
 
 
 @pytest.mark.parametrize("others", [0, 2])  # one bracket (Brent) or three (Chandrupatla)

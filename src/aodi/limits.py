@@ -118,6 +118,16 @@ def override(**changes: int) -> Iterator[Limits]:
         _CURRENT.reset(token)
 
 
+def _above(needed: float, limit: float) -> str:
+    """*needed* in the fewest significant digits (4 at least) that still read above *limit*
+    (20 000 512 against a limit of 2e7 is ``2.0001e+07``, not ``2e+07``)."""
+    for digits in range(4, 18):
+        text = f"{needed:.{digits}g}"
+        if not float(text) <= limit:
+            return text
+    return repr(needed)
+
+
 def check_limit(name: str, needed: float, what: str) -> None:
     """Raise ResourceLimitError if *needed* exceeds the limit *name*, naming the knob.
 
@@ -152,7 +162,8 @@ def check_limit(name: str, needed: float, what: str) -> None:
     limit = getattr(current_limits(), name)
     if not needed <= limit:  # also refuses NaN
         raise ResourceLimitError(
-            f"{what} needs {needed:.4g} but the limit {name} is {limit}; reduce the request, "
+            f"{what} needs {_above(needed, limit)} but the limit {name} is {limit}; reduce the "
+            "request, "
             f"or raise the limit: aodi.limits.override({name}=...) in Python, "
             f"'{name} = ...' under [limits] in an analysis file"
         )

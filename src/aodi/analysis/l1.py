@@ -37,6 +37,7 @@ the impulse response. A proper ``H`` with feed-through ``D`` has
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,7 +50,7 @@ from ..errors import AssumptionError, DelayError, ModelError, NumericalError
 from ..limits import check_limit
 from ..loop import Loop
 from ..simulation import recursion, substeps_for
-from ..statespace import StateSpace
+from ..statespace import StateSpace, block_diagonal
 from ._grid import characteristic_frequencies
 from .stability import closed_loop_stability, delayed_modes
 
@@ -140,6 +141,8 @@ def _split(
             continue
         t11, t12, t22 = t[:k, :k], t[:k, k:], t[k:, k:]
         x = scipy.linalg.solve_sylvester(t11, -t22, -t12)
+        if not np.linalg.norm(x, 2) <= MAX_COUPLING:
+            break
         bz, cz = z.T @ b, c @ z
         b1, b2 = bz[:k] - x @ bz[k:], bz[k:]
         c1, c2 = cz[:k], cz[:k] @ x + cz[k:]
@@ -157,22 +160,34 @@ def _same_response(
     c: FloatArray,
     parts: list[tuple[FloatArray, FloatArray, FloatArray]],
 ) -> bool:
-    """True if the parts' Markov parameters and DC value add up to the whole's (to 1e-8)."""
+    """True if the parts' Markov parameters and DC value add up to the whole's (to 1e-8).
 
-    def moments(aa: FloatArray, bb: FloatArray, cc: FloatArray) -> FloatArray:
-        return np.array([cc @ bb, cc @ aa @ bb, cc @ np.linalg.solve(aa, bb)])
+    Each moment is compared against the rounding scale of the terms it is computed from,
+    ``|c| |b|``, ``|c| |a| |b|`` and ``|c| |a^-1 b|`` (elementwise absolute values), of the
+    whole and of the parts: where the whole's moment is 0 (``c b = 0`` for a relative degree
+    above one) the parts cancel only to their own rounding, which for a fast lightly damped
+    pair beside slow modes (seed 2367, issue 28's loop at -118 +- 206 690j) is far above
+    their moments' values. A split whose coupling solution is large is refused outright:
+    the similarity ``[[I, X], [0, I]]`` amplifies rounding by up to ``(1 + |X|)^2``.
+    """
 
-    whole = moments(a, b, c)
-    each = np.array([moments(*p) for p in parts])
-    total = np.sum(each, axis=0)
-    # each moment is compared against the size of the terms it adds up from, the parts' as
-    # well as the whole's: where the whole's moment is 0 (c b = 0 for a relative degree
-    # above one, |c| |b| = 0 for disjoint supports), the parts still cancel only to rounding
-    scale = np.maximum(
-        np.array([np.abs(c) @ np.abs(b), np.abs(c) @ np.abs(a) @ np.abs(b), abs(whole[2])]),
-        np.sum(np.abs(each), axis=0),
-    )
+    def moments(aa: FloatArray, bb: FloatArray, cc: FloatArray) -> tuple[FloatArray, FloatArray]:
+        sol = np.linalg.solve(aa, bb)
+        value = np.array([cc @ bb, cc @ aa @ bb, cc @ sol])
+        size = np.array([np.abs(cc) @ np.abs(bb), np.abs(cc) @ np.abs(aa) @ np.abs(bb),
+                         np.abs(cc) @ np.abs(sol)])  # fmt: skip
+        return value, size
+
+    whole, whole_size = moments(a, b, c)
+    each = [moments(*p) for p in parts]
+    total = np.sum([v for v, _ in each], axis=0)
+    scale = np.maximum(whole_size, np.sum([z for _, z in each], axis=0))
     return bool(np.all(np.abs(total - whole) <= 1e-8 * np.maximum(scale, 1e-300)))
+
+
+#: A split whose Sylvester solution exceeds this norm is refused (its similarity would
+#: amplify rounding by up to ``(1 + |X|)^2``, 1e8 here).
+MAX_COUPLING = 1e4
 
 
 def _step_for(lam: NDArray[np.complex128]) -> float:
@@ -202,49 +217,118 @@ def _modal_form(
     return c @ v, lam, vinv
 
 
-class _Stepper:
-    """Exact stepping of ``x' = a x`` with the exact integral of ``c x`` over each step."""
+def _series_terms(norm: float) -> int | None:
+    """How many terms of ``e^{a s} = sum (a s)^k / k!`` reach rounding (1e-18) for
+    ``|a| s <= norm``, or None past ``norm = 0.5`` (the remainder after the last term is
+    at most twice it there)."""
+    if norm > 0.5:
+        return None
+    k, term = 1, 1.0
+    while term > 1e-18:
+        term *= norm / k
+        k += 1
+    return k
+
+
+def _horner(coefficients: list[float], s: float) -> float:
+    """The polynomial with *coefficients* (highest power first) at *s*."""
+    out = 0.0
+    for v in coefficients:
+        out = out * s + v
+    return out
+
+
+class _Piece:
+    """One group's ``c e^{a s} x`` and ``int_0^s c e^{a t} x dt`` for ``s`` within a step ``h``.
+
+    A group that is slow for the step (``|a| h <= 0.5``: the slow modes while a fast group
+    sets the step) is evaluated by its Taylor series, to rounding; a fast one by its modal
+    form where that is well conditioned (the value only, which locates zeros) and by a
+    matrix exponential otherwise.
+    """
 
     def __init__(self, a: FloatArray, c: FloatArray, h: float) -> None:
-        n = a.shape[0]
-        self.a, self.c, self.h, self.n = a, c, h, n
-        self.modal = _modal_form(a, c)
-        phi, gamma = self.phi_gamma(h)
-        self.phi, self.cg = phi, c @ gamma
-        self.powers = np.empty((BLOCK, n, n))
-        self.powers[0] = phi
-        for j in range(1, BLOCK):
-            self.powers[j] = phi @ self.powers[j - 1]
+        self.a, self.c = a, c
+        terms = _series_terms(float(np.linalg.norm(a, 1)) * h)
+        self.series: FloatArray | None = None  # rows c a^k / k!, k < terms
+        if terms is not None:
+            rows = [c]
+            for k in range(1, terms):
+                rows.append(rows[-1] @ a / k)
+            self.series = np.array(rows)
+        self.modal = None if self.series is not None else _modal_form(a, c)
 
     def phi_gamma(self, tau: float) -> tuple[FloatArray, FloatArray]:
-        n = self.n
+        """``e^{a tau}`` and ``int_0^tau e^{a t} dt``, from one augmented exponential."""
+        n = self.a.shape[0]
         aug = np.zeros((2 * n, 2 * n))
         aug[:n, :n] = self.a * tau
         aug[:n, n:] = np.eye(n) * tau
         e = scipy.linalg.expm(aug)
         return e[:n, :n], e[:n, n:]
 
-    def value(self, xk: FloatArray, s: float) -> float:
-        """``c e^{a s} x_k``: from the modal form where it is well conditioned (only the
-        sign matters, to locate a zero: an error of ``delta`` in the zero changes the
-        step's split integral by ``O(delta^2)``, the integrand vanishing there), else by a
-        matrix exponential."""
+    def at(self, x: FloatArray) -> tuple[Callable[[float], float], Callable[[float], float]]:
+        """``s -> c e^{a s} x`` and ``s -> int_0^s c e^{a t} x dt`` from the state *x*."""
+        if self.series is not None:
+            m = (self.series @ x).tolist()[::-1]  # highest power first, for Horner's rule
+            rise = [v / (len(m) - i) for i, v in enumerate(m)]  # the integral's, over s
+            return lambda s: _horner(m, s), lambda s: s * _horner(rise, s)
         if self.modal is not None:
             cv, lam, vinv = self.modal
-            return float(np.real(cv @ (np.exp(lam * s) * (vinv @ xk))))
-        return float(self.c @ self.phi_gamma(s)[0] @ xk)
+            w = cv * (vinv @ x)
+            value = lambda s: float(np.real(w @ np.exp(lam * s)))  # noqa: E731
+        else:
+            value = lambda s: float(self.c @ self.phi_gamma(s)[0] @ x)  # noqa: E731
+        return value, lambda s: float(self.c @ self.phi_gamma(s)[1] @ x)
+
+
+class _Stepper:
+    """Exact stepping of ``x' = a x`` with the exact integral of ``c x`` over each step.
+
+    ``a`` is block diagonal, one block a group of modes (:func:`_split`); the zeros of
+    ``c x`` inside a step are located on the groups' own evaluations (:class:`_Piece`).
+    """
+
+    def __init__(self, blocks: list[FloatArray], cs: list[FloatArray], h: float) -> None:
+        a, c = block_diagonal(*blocks), np.concatenate(cs)
+        n = a.shape[0]
+        self.a, self.c, self.h, self.n = a, c, h, n
+        self.pieces = [_Piece(ab, cb, h) for ab, cb in zip(blocks, cs, strict=True)]
+        self.cuts = np.cumsum([0] + [ab.shape[0] for ab in blocks])
+        phi, gamma = _Piece(a, c, h).phi_gamma(h)
+        self.phi, self.cg = phi, c @ gamma
+        self.powers = np.empty((BLOCK, n, n))
+        self.powers[0] = phi
+        for j in range(1, BLOCK):
+            self.powers[j] = phi @ self.powers[j - 1]
+
+    def at(self, xk: FloatArray) -> tuple[Callable[[float], float], Callable[[float], float]]:
+        """``s -> c e^{a s} x_k`` and its integral from 0 to ``s``, summed over the groups."""
+        parts = [p.at(xk[lo:hi]) for p, lo, hi in
+                 zip(self.pieces, self.cuts[:-1], self.cuts[1:], strict=True)]  # fmt: skip
+        if len(parts) == 1:
+            return parts[0]
+        return (lambda s: sum(f(s) for f, _ in parts),
+                lambda s: sum(g(s) for _, g in parts))  # fmt: skip
+
+    def value(self, xk: FloatArray, s: float) -> float:
+        """``c e^{a s} x_k`` (only its sign matters, to locate a zero: an error of ``delta``
+        in the zero changes the step's split integral by ``O(delta^2)``, the integrand
+        vanishing there)."""
+        return self.at(xk)[0](s)
 
     def _split(self, xk: FloatArray, cuts: list[float], whole: float) -> float:
         """``int |c x|`` over one step whose sign changes at *cuts* (sorted, inside the step)."""
-        ints = [float(self.c @ self.phi_gamma(s)[1] @ xk) for s in cuts]  # int_0^s
-        edges = [0.0, *ints, whole]
+        integral = self.at(xk)[1]
+        edges = [0.0, *(integral(s) for s in cuts), whole]
         return float(sum(abs(b - a) for a, b in itertools.pairwise(edges)))
 
     def _dip(self, xk: FloatArray, sign: float) -> list[float]:
         """The two roots of a dip through zero inside a step whose ends have one *sign*."""
         h = self.h
+        f = self.at(xk)[0]
         res = minimize_scalar(
-            lambda s: sign * self.value(xk, s),
+            lambda s: sign * f(s),
             bounds=(0.0, h),
             method="bounded",
             options={"xatol": 1e-14 * max(h, 1e-300)},
@@ -252,10 +336,7 @@ class _Stepper:
         if not res.fun < 0:
             return []
         t_min = float(res.x)
-        return [
-            brentq(lambda s: self.value(xk, s), 0.0, t_min, xtol=1e-16),
-            brentq(lambda s: self.value(xk, s), t_min, h, xtol=1e-16),
-        ]
+        return [brentq(f, 0.0, t_min, xtol=1e-16), brentq(f, t_min, h, xtol=1e-16)]
 
     def block(self, x: FloatArray) -> tuple[float, FloatArray]:
         """``int |c x(t)| dt`` over the next BLOCK steps, and the state at their end.
@@ -275,9 +356,10 @@ class _Stepper:
         contrib = np.abs(seg)
         for k in np.flatnonzero(p[:-1] * p[1:] < 0):
             xk = xs[k]
-            if self.value(xk, 0.0) * float(c @ (self.phi @ xk)) >= 0:  # rounding-level change
+            f = self.at(xk)[0]
+            if f(0.0) * float(c @ (self.phi @ xk)) >= 0:  # rounding-level change
                 continue
-            root = brentq(lambda s, xk=xk: self.value(xk, s), 0.0, h, xtol=1e-15)
+            root = brentq(f, 0.0, h, xtol=1e-15)
             contrib[k] = self._split(xk, [root], float(seg[k]))
         same = p[:-1] * p[1:] > 0
         turning = (dp[:-1] * np.sign(p[:-1]) < 0) & (dp[1:] * np.sign(p[1:]) > 0)
@@ -358,11 +440,9 @@ def l1_norm(sys: StateSpace, *, rtol: float = 1e-9) -> L1Result:
     steps = 0
     for j in range(len(groups)):
         active = groups[j:]
-        a = scipy.linalg.block_diag(*(g.a for g in active))
-        c = np.concatenate([g.c for g in active])
-        h = _step_for(np.linalg.eigvals(a))
+        h = _step_for(np.concatenate([np.linalg.eigvals(g.a) for g in active]))
         first_step = first_step or h
-        stepper = _Stepper(a, c, h)
+        stepper = _Stepper([g.a for g in active], [g.c for g in active], h)
         x = np.concatenate(states[j:])
         sizes = np.cumsum([0] + [g.a.shape[0] for g in active])
         while True:
