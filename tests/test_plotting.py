@@ -18,25 +18,6 @@ def _delayed_loop():
     return ClosedLoop(AODIDesign.from_eps(gp, 0.1), gp.with_delay(0.1))
 
 
-def test_phase_wraps_only_for_a_fast_turning_delay():
-    w = np.logspace(-1, 3, 2000)
-    slow, wrapped = plotting._display_phase(1.0 / (1j * w + 1.0))
-    assert not wrapped and slow[-1] > -90.0  # a lag: unwrapped, as it is
-    fast, wrapped = plotting._display_phase(np.exp(-1j * w * 0.1))  # 100 rad: 16 turns
-    finite = fast[np.isfinite(fast)]
-    assert wrapped and finite.min() > -360.0 and finite.max() <= 0.0
-    assert np.count_nonzero(np.isnan(fast)) >= 15  # a break at every wrap, no vertical line
-
-
-def test_upper_envelope_keeps_every_bin_maximum():
-    w = np.logspace(0, 4, 100_000)
-    y = np.abs(np.sin(w))  # oscillates far faster than a figure resolves at the top end
-    ww, yy = plotting._log_upper_envelope(w, y, bins=100)
-    assert ww.size <= 100 and np.all(np.diff(ww) > 0)
-    assert yy[-50:].min() > 0.99  # the envelope is 1 where the curve oscillates
-    assert np.isin(yy, y).all()  # samples of the curve, not smoothed values
-
-
 def test_bode_of_a_delayed_loop_shows_the_crossover_band():
     loop = _delayed_loop()
     m = stability_margins(loop)

@@ -79,9 +79,35 @@ def test_a_first_order_loop_has_its_closed_form_verdicts(session):
     assert np.allclose(r, -np.expm1(-tau), atol=1e-15)
     exact = 1.0 - (10.0 * np.exp(-tau) - np.exp(-10.0 * tau)) / 9.0
     assert np.max(np.abs(y - exact)) < 1e-6  # the kernel is exact for this smooth input to ~1e-7
-    omega, l_db = _samples(out["curves"]["omega"]), _samples(out["curves"]["L_db"])
+    omega, l_db = _samples(out["curves"]["L_w"]), _samples(out["curves"]["L_db"])
     i = np.argmin(np.abs(omega - 10.0))
     assert l_db[i] == pytest.approx(20 * math.log10(10.0 / omega[i]), abs=1e-9)
+
+
+def test_the_studio_plots_the_reports_views_of_a_dead_time_loop():
+    # issue 28: on examples/fopdt_dead_time.toml the studio's phase ran to -800 000 deg and
+    # its Theorem 2 curve was a solid band; its plots are now aodi.report.frequency's views,
+    # the ones the report's figures draw
+    from aodi.report.frequency import bode_view, nyquist_view, theorem2_view
+
+    s = StudioSession.from_file(ROOT / "examples" / "fopdt_dead_time.toml")
+    try:
+        ev = s.evaluate(s.document)
+        c = ev.payload["curves"]
+        summary = ev.summary
+    finally:
+        s.close()
+    bode = bode_view(summary.curves, summary.margins)
+    for name in ("L", "S", "T"):
+        w, db = bode.magnitudes[name]
+        assert np.array_equal(_samples(c[f"{name}_w"]), w)
+        assert np.array_equal(_samples(c[f"{name}_db"]), db)
+    phase = _samples(c["L_phase"])
+    assert c["phase_wrapped"] and np.nanmin(phase) > -360.0 - 1e-9 and np.isnan(phase).any()
+    assert np.array_equal(_samples(c["L_re"]), nyquist_view(summary.curves, summary.margins).L.real)
+    t2 = theorem2_view(summary.curves, summary.small_gain)
+    assert np.array_equal(_samples(c["theorem2"]), t2.curves["|(1 - G/Gp) Q|"])
+    assert _samples(c["t2_w"]).size <= 300  # an envelope, not the 20 000 grid samples
 
 
 def _cli_message(tmp_path: Path, document: dict, capsys) -> str:

@@ -15,6 +15,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from .frequency import bode_view, nyquist_view, theorem2_view
+
 if TYPE_CHECKING:
     from ..analysis import Margins, SmallGainResult, TrackingBound
     from ..analysis.curves import LoopCurves
@@ -215,62 +217,6 @@ def plot_response(res: TimeResponse, *, title: str = "", **_: Any) -> Figure:
     return fig
 
 
-#: A frequency plot shows this many decades either side of its frequencies of interest
-#: (crossovers, the modulus and Theorem 2 peaks, the filter's corner; one decade above
-#: them for a loop with a dead time, whose phase only turns faster beyond); the grid that
-#: certifies a number runs as far as it must, the figure only as far as a reader needs.
-DISPLAY_DECADES = 2.0
-#: A curve that oscillates faster than the axis can show is drawn as its upper envelope
-#: over this many logarithmic bins of the shown band (about two pixels each).
-ENVELOPE_LOG_BINS = 300
-
-
-def _band(
-    omega: NDArray[np.float64], points: Sequence[float | None], *, delayed: bool = False
-) -> NDArray[np.bool_]:
-    """The samples of *omega* within DISPLAY_DECADES of the finite, positive *points*
-    (one decade above them if *delayed*)."""
-    pts = [float(p) for p in points if p is not None and np.isfinite(p) and p > 0]
-    if not pts:
-        return np.ones(omega.shape, dtype=bool)
-    below = 10.0**DISPLAY_DECADES
-    above = 10.0 if delayed else below
-    keep = (omega >= min(pts) / below) & (omega <= max(pts) * above)
-    return keep if np.count_nonzero(keep) >= 2 else np.ones(omega.shape, dtype=bool)
-
-
-def _log_upper_envelope(
-    w: NDArray[np.float64], y: NDArray[np.float64], bins: int = ENVELOPE_LOG_BINS
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The largest sample of *y* in each of *bins* logarithmic bins of *w*, at its own
-    frequency: exact where the curve is smooth, its upper envelope where it oscillates
-    (the dips of ``|1 - G/Gp|`` to 1e-20 between delay-phase wraps say nothing about a
-    supremum, and hide the curve)."""
-    if w.size <= bins:
-        return w, y
-    edges = np.linspace(np.log(w[0]), np.log(w[-1]), bins + 1)
-    which = np.clip(np.searchsorted(edges, np.log(w), side="right") - 1, 0, bins - 1)
-    keep = []
-    for b in np.unique(which):
-        idx = np.flatnonzero(which == b)
-        keep.append(idx[np.argmax(y[idx])])
-    k = np.asarray(keep)
-    return w[k], y[k]
-
-
-def _display_phase(L: NDArray[np.complex128]) -> tuple[NDArray[np.float64], bool]:
-    """The phase of *L* in degrees, unwrapped; wrapped into ``(-360, 0]`` (with breaks at
-    the wraps, as MATLAB's ``bode`` with phase wrapping) where a dead time makes the
-    unwrapped phase span more than three turns over the shown band."""
-    phase = np.degrees(np.unwrap(np.angle(L)))
-    if phase.size == 0 or np.ptp(phase) <= 1080.0:
-        return phase, False
-    wrapped = -np.mod(-phase, 360.0)
-    jumps = np.flatnonzero(np.abs(np.diff(wrapped)) > 180.0)
-    wrapped[jumps] = np.nan  # no vertical line where the phase wraps
-    return wrapped, True
-
-
 def _mark(
     ax: Any, x: float, y: float, text: str, color: str = "k", offset: tuple[float, float] = (10, 10)
 ) -> None:
@@ -284,11 +230,12 @@ def _mark(
 def plot_bode(curves: LoopCurves, margins: Margins, *, title: str = "") -> Figure:
     """Bode plot of ``L``, ``S`` and ``T`` with the gain and phase margins marked.
 
-    The frequency axis spans :data:`DISPLAY_DECADES` either side of the crossovers and
-    the modulus peak (one decade above for a delayed loop); the phase is unwrapped, or
-    wrapped into ``(-360, 0]`` where a dead time turns it more than three times over that
-    band; magnitudes that ripple faster than the
-    axis resolves are drawn as their upper envelope.
+    Drawn from :func:`aodi.report.frequency.bode_view`, as the studio's plot is: the
+    frequency axis spans :data:`~aodi.report.frequency.DISPLAY_DECADES` either side of
+    the crossovers and the modulus peak (one decade above for a delayed loop); the phase
+    is unwrapped, or wrapped into ``(-360, 0]`` where a dead time turns it more than
+    three times over that band; magnitudes that ripple faster than the axis resolves
+    are drawn as their upper envelope.
 
     Parameters
     ----------
@@ -306,18 +253,15 @@ def plot_bode(curves: LoopCurves, margins: Margins, *, title: str = "") -> Figur
     """
     fig = Figure(figsize=(7.5, 6.5), layout="constrained")
     mag, ph = fig.subplots(2, 1, sharex=True)
-    keep = _band(curves.omega, [margins.gain_crossover, margins.phase_crossover,
-                                margins.modulus_frequency], delayed=curves.delay > 0)  # fmt: skip
-    w = curves.omega[keep]
-    for z, label, color in ((curves.L, "L = C G", "tab:blue"), (curves.S, "S = P", "tab:red"),
-                            (curves.T, "T = 1 - S", "tab:green")):  # fmt: skip
-        db = 20 * np.log10(np.maximum(np.abs(z[keep]), 1e-300))
-        mag.semilogx(*_log_upper_envelope(w, db), label=label, color=color)
+    view = bode_view(curves, margins)
+    for name, label, color in (("L", "L = C G", "tab:blue"), ("S", "S = P", "tab:red"),
+                               ("T", "T = 1 - S", "tab:green")):  # fmt: skip
+        mag.semilogx(*view.magnitudes[name], label=label, color=color)
     mag.axhline(0.0, color="0.5", linewidth=0.8)
-    phase, wrapped = _display_phase(curves.L[keep])
-    ph.semilogx(w, phase, color="tab:blue", label="arg L, wrapped" if wrapped else "arg L")
+    ph.semilogx(view.omega, view.phase, color="tab:blue",
+                label="arg L, wrapped" if view.wrapped else "arg L")  # fmt: skip
     ph.axhline(-180.0, color="0.5", linewidth=0.8, linestyle=":")
-    if wrapped:
+    if view.wrapped:
         ph.set_ylim(-370.0, 10.0)
         ph.set_yticks([-360, -270, -180, -90, 0])
     if margins.gain_crossover is not None:
@@ -366,7 +310,7 @@ def plot_nyquist(curves: LoopCurves, margins: Margins, *, title: str = "") -> Fi
     """
     fig = Figure(figsize=(6.5, 6.0), layout="constrained")
     ax = fig.subplots()
-    L = curves.L
+    L = nyquist_view(curves, margins).L
     ax.plot(L.real, L.imag, color="tab:blue", linewidth=1.3, label="L(j w), w > 0")
     ax.plot(L.real, -L.imag, color="tab:blue", linewidth=0.8, linestyle="--", label="w < 0")
     th = np.linspace(0.0, 2 * np.pi, 361)
@@ -397,9 +341,10 @@ def plot_nyquist(curves: LoopCurves, margins: Margins, *, title: str = "") -> Fi
 def plot_theorem2(curves: LoopCurves, peak: SmallGainResult, *, title: str = "") -> Figure:
     """``|1 - G Gp^-1|``, ``|Q|`` and their product against 1 (Theorem 2), the peak marked.
 
-    Shown over :data:`DISPLAY_DECADES` either side of the filter's corner and the peak;
-    where a delay makes the curves oscillate faster than the axis resolves, their upper
-    envelope is drawn (the supremum is what Theorem 2 asks about).
+    Drawn from :func:`aodi.report.frequency.theorem2_view`, as the studio's plot is:
+    :data:`~aodi.report.frequency.DISPLAY_DECADES` either side of the filter's corner and
+    the peak; where a delay makes the curves oscillate faster than the axis resolves,
+    their upper envelope (the supremum is what Theorem 2 asks about).
 
     Parameters
     ----------
@@ -415,25 +360,12 @@ def plot_theorem2(curves: LoopCurves, peak: SmallGainResult, *, title: str = "")
     matplotlib.figure.Figure
         The figure (built without pyplot; save it with ``savefig``).
     """
-    marker = (peak.omega, peak.peak) if peak.bounded and peak.omega > 0 else None
-    below = np.flatnonzero(curves.Q < 0.5**0.5)  # the filter's corner
-    corner = float(curves.omega[below[0]]) if below.size else None
-    keep = _band(curves.omega, [corner, marker[0] if marker else None],
-                 delayed=curves.delay > 0)  # fmt: skip
-    w = curves.omega[keep]
-    curves_shown = {}
-    for name, y in (("|1 - G/Gp|", curves.uncertainty), ("|Q|", curves.Q),
-                    ("|(1 - G/Gp) Q|", np.maximum(curves.theorem2, 1e-300))):  # fmt: skip
-        ww, yy = _log_upper_envelope(w, y[keep])
-        curves_shown[name] = (ww, yy)
-    fig = plot_magnitudes(
-        w,
-        {n: np.interp(np.log(w), np.log(ww), yy) for n, (ww, yy) in curves_shown.items()},
-        title=title or "Theorem 2: the small-gain curve against 1",
-        marker=marker,
-    )
+    view = theorem2_view(curves, peak)
+    fig = plot_magnitudes(view.omega, view.curves,
+                          title=title or "Theorem 2: the small-gain curve against 1",
+                          marker=view.peak)  # fmt: skip
     ax = fig.axes[0]
-    top = max(float(np.max(yy)) for _, yy in curves_shown.values())
+    top = max(float(np.max(yy)) for yy in view.curves.values())
     ax.set_ylim(bottom=max(ax.get_ylim()[0], 1e-6 * top))
     return fig
 

@@ -68,11 +68,12 @@ def _num(x: float | np.floating[Any] | None) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _series(x: NDArray[np.float64]) -> str:
+def _series(x: NDArray[np.float64], *, breaks: bool = False) -> str:
     """Samples for a plot: float64, little-endian, base64 (the page reads a Float64Array;
     about 20 times cheaper to write and read than a JSON list). Curves and responses are
     finite by construction (non-finite samples are dropped, a diverged response is not
-    sent), so a NaN or an infinity here is an error, never a gap.
+    sent), so a NaN or an infinity here is an error, never a gap; except, with *breaks*,
+    the NaN that a wrapped phase has at each wrap (Plotly leaves a gap there).
 
     Examples
     --------
@@ -81,7 +82,8 @@ def _series(x: NDArray[np.float64]) -> str:
     True
     """
     a = np.ascontiguousarray(x, dtype="<f8")
-    if not np.all(np.isfinite(a)):
+    bad = ~np.isfinite(a) & ~(np.isnan(a) if breaks else False)
+    if np.any(bad):
         raise AodiError("a plotted curve has a NaN or infinite sample; please report this design")
     return base64.b64encode(a.tobytes()).decode("ascii")
 
@@ -578,9 +580,30 @@ def _digital(analysis: Analysis, digital: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _curves(s: LoopSummary) -> dict[str, Any]:
+    """The plots' samples: the reports' views of the curves (:mod:`aodi.report.frequency`:
+    the same bands, envelopes and wrapped phase as the figures of ``aodi analyze``)."""
+    from ..report.frequency import bode_view, nyquist_view, theorem2_view
+
+    bode = bode_view(s.curves, s.margins)
+    ny = nyquist_view(s.curves, s.margins)
+    t2 = theorem2_view(s.curves, s.small_gain)
+    out: dict[str, Any] = {}
+    for name, (w, db) in bode.magnitudes.items():
+        out[f"{name}_w"], out[f"{name}_db"] = _series(w), _series(db)
+    out |= {
+        "omega": _series(bode.omega), "L_phase": _series(bode.phase, breaks=True),
+        "phase_wrapped": bode.wrapped, "L_re": _series(ny.L.real), "L_im": _series(ny.L.imag),
+        "t2_w": _series(t2.omega), "t2_uncertainty": _series(t2.curves["|1 - G/Gp|"]),
+        "t2_Q": _series(t2.curves["|Q|"]), "theorem2": _series(t2.curves["|(1 - G/Gp) Q|"]),
+        "delay": _num(s.curves.delay),
+    }  # fmt: skip
+    return out
+
+
 def _payload(s: LoopSummary, sampled: dict[str, Any]) -> dict[str, Any]:
     """The page's JSON: verdicts, curves and responses of one summary."""
-    c, m, st, sg = s.curves, s.margins, s.stability, s.small_gain
+    m, st, sg = s.margins, s.stability, s.small_gain
     gp = s.design.Gp
     rightmost = None if st.rightmost is None else [_num(st.rightmost.real),
                                                     _num(st.rightmost.imag)]  # fmt: skip
@@ -609,20 +632,9 @@ def _payload(s: LoopSummary, sampled: dict[str, Any]) -> dict[str, Any]:
             "u": None if res.diverged else _series(res.u[k]),
             "max_abs_error": None if res.diverged else _num(res.max_abs()),
         }  # fmt: skip
-    mag = np.abs(c.L)
     return {
         "verdicts": verdicts,
-        "curves": {
-            "omega": _series(c.omega),
-            "L_db": _series(20 * np.log10(np.maximum(mag, 1e-300))),
-            "L_phase": _series(np.degrees(np.unwrap(np.angle(c.L)))),
-            "S_db": _series(20 * np.log10(np.maximum(np.abs(c.S), 1e-300))),
-            "T_db": _series(20 * np.log10(np.maximum(np.abs(c.T), 1e-300))),
-            "L_re": _series(c.L.real),
-            "L_im": _series(c.L.imag),
-            "theorem2": _series(c.theorem2),
-            "delay": _num(c.delay),
-        },
+        "curves": _curves(s),
         "responses": responses,
         "primary": {
             "text": str(gp),

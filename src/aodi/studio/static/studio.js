@@ -442,14 +442,17 @@ function overlays() { return state.candidates.filter((c) => c.overlay); }
 
 function bode(res) {
   const c = res.curves, m = res.verdicts.margins;
+  // the reports' views (aodi.report.frequency): two decades around the crossovers (one above
+  // with a dead time), each magnitude its upper envelope, the phase wrapped with breaks
   const traces = [
-    { x: c.omega, y: c.L_db, name: "|L| dB", line: { color: COLORS.L } },
-    { x: c.omega, y: c.S_db, name: "|S| dB", line: { color: COLORS.S } },
-    { x: c.omega, y: c.T_db, name: "|T| dB", line: { color: COLORS.T } },
-    { x: c.omega, y: c.L_phase, name: "arg L (deg)", yaxis: "y2", line: { color: COLORS.phase } },
+    { x: c.L_w, y: c.L_db, name: "|L| dB", line: { color: COLORS.L } },
+    { x: c.S_w, y: c.S_db, name: "|S| dB", line: { color: COLORS.S } },
+    { x: c.T_w, y: c.T_db, name: "|T| dB", line: { color: COLORS.T } },
+    { x: c.omega, y: c.L_phase, name: c.phase_wrapped ? "arg L, wrapped (deg)" : "arg L (deg)", yaxis: "y2",
+      connectgaps: false, line: { color: COLORS.phase } },
   ];
   for (const cand of overlays()) {
-    traces.push({ x: cand.result.curves.omega, y: cand.result.curves.L_db, name: `|L| ${cand.name}`, line: { dash: "dash", width: 1 } });
+    traces.push({ x: cand.result.curves.L_w, y: cand.result.curves.L_db, name: `|L| ${cand.name}`, line: { dash: "dash", width: 1 } });
   }
   const marks = [];
   if (m.gain_crossover) marks.push({ x: Math.log10(m.gain_crossover), y: 0, text: `PM ${fmt(m.phase_margin, 3)} deg`, yref: "y" });
@@ -462,7 +465,10 @@ function bode(res) {
     title: { text: `Bode: ${key("|L|", COLORS.L)} (L = C G), ${key("|S|", COLORS.S)}, ${key("|T|", COLORS.T)}, ${key("arg L", COLORS.phase)}`, font: { size: 13 } },
     margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
     xaxis: { type: "log", title: { text: "w (rad/s)" }, anchor: "y2" },
-    yaxis: { domain: [0.42, 1], title: { text: "dB" } }, yaxis2: { domain: [0, 0.36], title: { text: "deg" } },
+    yaxis: { domain: [0.42, 1], title: { text: "dB" } },
+    yaxis2: c.phase_wrapped
+      ? { domain: [0, 0.36], title: { text: "deg (wrapped)" }, range: [-370, 10], tickvals: [-360, -270, -180, -90, 0] }
+      : { domain: [0, 0.36], title: { text: "deg" } },
     annotations: marks.map((k) => ({ xref: "x", showarrow: true, arrowhead: 2, ax: 25, ay: -25, font: { size: 10 }, ...k })),
     // the margins come from the library (refined crossings), not from these samples
     shapes: [{ type: "line", xref: "paper", x0: 0, x1: 1, y0: 0, y1: 0, yref: "y", line: { width: 1, dash: "dot", color: "#999" } }],
@@ -486,13 +492,17 @@ function nyquist(res) {
 
 function theorem2(res, eps) {
   const c = res.curves, sg = res.verdicts.small_gain;
+  // as the report's figure: |1 - G/Gp|, |Q| and their product around the filter's corner, upper envelopes
   const traces = [
-    { x: c.omega, y: c.theorem2, name: "|(1 - G/Gp) Q|", line: { color: COLORS.L } },
-    { x: [sg.omega || c.omega[0]], y: [sg.peak], mode: "markers", name: "peak", marker: { size: 9, color: sg.holds ? "#2e7d32" : "#c62828" } },
+    { x: c.t2_w, y: c.t2_uncertainty, name: "|1 - G/Gp|", line: { color: COLORS.S, width: 1 } },
+    { x: c.t2_w, y: c.t2_Q, name: "|Q|", line: { color: COLORS.u, width: 1 } },
+    { x: c.t2_w, y: c.theorem2, name: "|(1 - G/Gp) Q|", line: { color: COLORS.L } },
+    { x: [sg.omega || c.t2_w[0]], y: [sg.peak], mode: "markers", name: "peak", marker: { size: 9, color: sg.holds ? "#2e7d32" : "#c62828" } },
   ];
-  for (const cand of overlays()) traces.push({ x: cand.result.curves.omega, y: cand.result.curves.theorem2, name: cand.name, line: { dash: "dash", width: 1 } });
+  for (const cand of overlays()) traces.push({ x: cand.result.curves.t2_w, y: cand.result.curves.theorem2, name: cand.name, line: { dash: "dash", width: 1 } });
   return [traces, {
-    title: { text: `Theorem 2: peak ${fmt(sg.peak, 4)} ${sg.holds ? "< 1" : ">= 1"} (drag the line: w = 1/eps)`, font: { size: 13 } },
+    title: { text: `Theorem 2: ${key("|(1 - G/Gp) Q|", COLORS.L)} peak ${fmt(sg.peak, 4)} ${sg.holds ? "< 1" : ">= 1"}; `
+      + `${key("|1 - G/Gp|", COLORS.S)}, ${key("|Q|", COLORS.u)} (drag: w = 1/eps)`, font: { size: 13 } },
     margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
     xaxis: { type: "log", title: { text: "w (rad/s)" } }, yaxis: { type: "log", title: { text: "magnitude" } },
     shapes: [
