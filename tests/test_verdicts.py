@@ -8,12 +8,14 @@ attempt.
 from __future__ import annotations
 
 import itertools
+import math
 import time
 
 import control
 import numpy as np
 import pytest
 import scipy.integrate
+import scipy.optimize
 
 from aodi.analysis import (
     closed_loop_stability,
@@ -22,10 +24,10 @@ from aodi.analysis import (
     stability_margins,
     tracking_error_bound,
 )
-from aodi.controller import AODIDesign, lowpass
+from aodi.controller import AODIDesign, Controller, lowpass
 from aodi.errors import ModelError, ResourceLimitError
 from aodi.limits import current_limits, override
-from aodi.loop import ClosedLoop
+from aodi.loop import ClosedLoop, Loop
 from aodi.models import TransferFunction
 from aodi.report.serialize import to_json
 from aodi.signals import time_grid
@@ -361,3 +363,93 @@ def test_plant_gains_across_the_float_range(exponent, sign):
     v = closed_loop_stability(ClosedLoop(d, TransferFunction([k], [1.0, 1.0])))
     assert v.stable == (k > 0), (k, v.reason)
     assert v.unstable_poles == (0 if k > 0 else 1), (k, v.reason)
+
+
+# -- neutral delay loops with |c| < 1 (issue 28): the chain's asymptote decides the high end ----
+
+
+def _neutral_family(k: float, scale: float = 1.0) -> Loop:
+    """u = k (r - y) around G = (scale s + 2)/(scale s + 1) e^(-scale s): a delayed signal
+    feeds through to itself with gain k, chi ~ (p + 1) + k (p + 2) e^(-p), p = scale s (time
+    in units of 1/scale)."""
+    G = TransferFunction([scale, 2.0], [scale, 1.0], delay=scale)
+    return Loop(Controller.error_feedback(TransferFunction([k], [1.0])), G)
+
+
+def _neutral_crossings(k_max: float) -> list[tuple[float, float]]:
+    """The gains k in (0.5, k_max) where a root of (s + 1) + k (s + 2) e^(-s) crosses the
+    axis, and Re ds/dk there (closed form: |k (j w + 2)| = |j w + 1| gives
+    w^2 = (4 k^2 - 1)/(1 - k^2), so no crossing at all for k <= 1/2; the phase condition
+    e^(-j w) = -(j w + 1)/(k (j w + 2)) located by brentq on k)."""
+
+    def w_of(k: float) -> float:
+        return math.sqrt((4 * k * k - 1) / (1 - k * k))
+
+    def g(k: float) -> float:
+        w = w_of(k)
+        return float(np.angle(-(1j * w + 1) / (k * (1j * w + 2)) * np.exp(1j * w)))
+
+    ks = np.linspace(0.5 + 1e-7, k_max, 20001)
+    gv = np.array([g(k) for k in ks])
+    out = []
+    for i in np.flatnonzero((np.sign(gv[:-1]) != np.sign(gv[1:])) & (np.abs(np.diff(gv)) < 3)):
+        k = scipy.optimize.brentq(g, ks[i], ks[i + 1], xtol=1e-14)
+        s, e = 1j * w_of(k), np.exp(-1j * w_of(k))
+        out.append((k, float((-(s + 2) * e / (1 + k * e - k * (s + 2) * e)).real)))
+    return out
+
+
+def test_a_neutral_loop_with_gain_below_one_is_counted_exactly():
+    # the issue's refusal: resolving the 1 s delay to 2e6 rad/s needed 1e7 points. Counts
+    # against the closed-form crossings: none for k <= 1/2, one pair entering the
+    # right half-plane at k = 0.8687 (Re ds/dk > 0), none other below 0.95
+    crossings = _neutral_crossings(0.95)
+    assert len(crossings) == 1 and crossings[0][0] == pytest.approx(0.8687, abs=1e-4)
+    assert crossings[0][1] > 0  # into the right half-plane
+    for k in (0.3, 0.5, 0.8, 0.9, 0.95):
+        loop = _neutral_family(k)
+        assert loop.is_neutral and loop.system.neutral_radius == pytest.approx(k)
+        v = closed_loop_stability(loop)
+        expected = 2 * sum(1 for kc, _ in crossings if kc < k)
+        assert v.unstable_poles == expected and v.count_exact, (k, v.reason)
+        assert v.stable == (expected == 0)
+        if v.stable:  # the rightmost mode is right of the chain's asymptote ln(k)
+            assert v.rightmost_certified and v.max_real_part > math.log(k)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e3])
+def test_a_neutral_verdict_does_not_change_with_the_time_unit(scale):
+    for k in (0.5, 0.9):
+        base, scaled = _neutral_family(k), _neutral_family(k, scale)
+        a, b = closed_loop_stability(base), closed_loop_stability(scaled)
+        assert (a.stable, a.unstable_poles) == (b.stable, b.unstable_poles)
+        assert b.max_real_part * scale == pytest.approx(a.max_real_part, rel=1e-6)
+
+
+def test_a_decoupled_neutral_factor_leaves_the_rational_count():
+    # chi = (s - 1)(s + 2)(1 - 0.6 e^(-s)): the factor's roots ln(0.6) + 2 pi j k lie left of
+    # the axis, so exactly one zero (s = 1) is in the right half-plane
+    from aodi.analysis._argument import count_rhp_zeros
+    from aodi.delay import DelayedSystem
+
+    H = StateSpace(np.diag([1.0, -2.0]), np.zeros((2, 2)), np.zeros((2, 2)),
+                   [[0.0, 0.0], [0.0, 0.6]])  # fmt: skip
+    assert count_rhp_zeros(DelayedSystem(H, (1.0,)))[0] == 1
+
+
+def test_a_neutral_count_does_not_depend_on_the_realisations_scaling():
+    # H_zz = 0.5 + 0.5/((s + 1)(s + 2)) twice: through A = [[-1, 1e6], [0, -2]],
+    # C = [5e-7, 0] (||A|| = 1e6: the norm bound alone would resolve the delay to 1e6 rad/s,
+    # 5e6 points) and through the balanced A = [[-1, 1], [0, -2]], C = [0.5, 0]: one count
+    from aodi.analysis._argument import count_rhp_zeros, neutral_frequency
+    from aodi.delay import DelayedSystem
+
+    counts = []
+    for top, c in ((1e6, 5e-7), (1.0, 0.5)):
+        A = np.array([[-1.0, top], [0.0, -2.0]])
+        H = StateSpace(A, np.array([[0.0, 0.0], [0.0, 1.0]]), np.array([[0.0, 0.0], [c, 0.0]]),
+                       [[0.0, 0.0], [0.0, 0.5]])  # fmt: skip
+        sys = DelayedSystem(H, (1.0,))
+        assert neutral_frequency(sys) <= 10.0 + 1e-9  # 2 + 2 (|r_1| + |r_2| = 1) / 0.25
+        counts.append(count_rhp_zeros(sys)[0])
+    assert counts[0] == counts[1]

@@ -40,7 +40,13 @@ from ..loop import Loop
 from ..system import System
 from ._grid import Model, frequency_grid, frequency_span, rolloff_frequency
 
-__all__ = ["Contour", "argument_principle", "count_rhp_zeros", "mode_contour"]
+__all__ = [
+    "Contour",
+    "argument_principle",
+    "count_rhp_zeros",
+    "mode_contour",
+    "neutral_frequency",
+]
 
 #: Largest phase step (rad) accepted between neighbouring samples.
 MAX_PHASE_STEP = np.pi / 8
@@ -189,6 +195,11 @@ def mode_contour(system: Loop | System) -> Contour:
     if sys.is_rational:
         return _contour(sys.characteristic, sys.n_states, models, system=sys)
     gain = _delay_channel_gain(sys)
+    if sys.n_delay == 1 and sys.is_neutral and sys.neutral_radius < 1.0:
+        top = neutral_frequency(sys)  # beyond it the neutral chain cannot cross the axis
+        return _contour(sys.characteristic, sys.n_states, models, delay=sys.delays[0],
+                        delay_until=top, system=sys, gain=_last_kept(gain),
+                        neutral_top=top)  # fmt: skip
     if sys.n_delay == 1:  # the rolloff sought on the bands' own grid: one evaluation for both
         gain = _last_kept(gain)
         base = frequency_grid(models, points_per_decade=POINTS_PER_DECADE)
@@ -205,6 +216,72 @@ def mode_contour(system: Loop | System) -> Contour:
         sys.characteristic, sys.n_states, models, delay=max(sys.delays), delay_until=top,
         system=sys, gain=gain if sys.n_delay == 1 else None,
     )  # fmt: skip
+
+
+def neutral_frequency(sys: DelayedSystem) -> float:
+    """A frequency beyond which a neutral delay channel's gain stays below ``(1 + |c|) / 2``.
+
+    For one delay channel whose delayed signal feeds through to itself with gain
+    ``c = D_zz``, ``|c| < 1``, ``H_zz(s) = c + C_z (s I - A)^-1 B_z`` and, for
+    ``|s| > ||A||``, ``||(s I - A)^-1|| <= 1 / (|s| - ||A||)`` (Neumann series), so
+    ``|H_zz(s)| <= rho = (1 + |c|) / 2`` wherever ``|s| >= ||A|| + ||C_z|| ||B_z|| / (rho -
+    |c|)``: on the imaginary axis there and on the whole right half-plane beyond that
+    radius. There ``chi = det(s I - A) (1 - H_zz e^(-s tau))`` has no zero (the second
+    factor lies in the disc of radius ``rho`` around 1), and the factor cannot encircle
+    the origin: the chain of roots, asymptotic to ``Re s = ln|c| / tau``, decides nothing
+    beyond it (:func:`mode_contour` stops the delay grid there).
+
+    Parameters
+    ----------
+    sys : DelayedSystem
+        A system with one neutral delay channel, ``|D_zz| < 1``.
+
+    Returns
+    -------
+    float
+        The frequency (rad/s).
+
+    Examples
+    --------
+    >>> from aodi.statespace import StateSpace
+    >>> # chi = (s + 1)(1 - 0.5 e^(-s)): |H_zz| = 0.5 everywhere, ||A|| = 1, C_z B_z = 0
+    >>> sys = DelayedSystem(StateSpace([[-1.0]], [[0.0, 0.0]], [[0.0], [0.0]],
+    ...                                [[0.0, 0.0], [0.0, 0.5]]), (1.0,))
+    >>> neutral_frequency(sys)
+    1.0
+    """
+    a, _, b_z, _, c_z, _, _, _, d_zz = sys._blocks()
+    c = float(abs(d_zz[0, 0]))
+    rho = 0.5 * (1.0 + c)
+    if not a.size:
+        return 1e-6
+    top = float(np.linalg.norm(a, 2)) + float(np.linalg.norm(c_z, 2) * np.linalg.norm(b_z, 2)) / (
+        rho - c
+    )
+    # the same bound from the residues, sum |r_i| / (|s| - |lambda_i|): invariant under a
+    # change of state coordinates and of the time unit, where the norms of a badly scaled
+    # realisation are not; the residues doubled for their rounding (cond(V) <= 1e8)
+    lam, v = np.linalg.eig(a)
+    with np.errstate(all="ignore"):
+        vinv = np.linalg.pinv(v)
+        cond = float(np.linalg.norm(v, 2) * np.linalg.norm(vinv, 2))
+    if np.isfinite(cond) and cond <= 1e8:
+        r = (c_z @ v)[0] * (vinv @ b_z)[:, 0]
+        top = min(top, float(np.max(np.abs(lam)) + 2.0 * np.sum(np.abs(r)) / (rho - c)))
+    return max(top, 1e-6)
+
+
+def _neutral_turn(sys: DelayedSystem, omega: float, *, w0: float, n: int) -> float:
+    """What the turn of ``Phi`` on ``[0, omega]`` lacks beyond *omega* (see
+    :func:`neutral_frequency`): the rational factor's exact turn to infinity,
+    ``sum (pi/2 - arg(j omega - lambda_i)) - n (pi/2 - arg(j omega + w0))``, less the
+    principal argument of ``1 - H_zz e^(-s tau)`` at ``j omega`` (the mirrored half of
+    the contour and its arc at infinity add the rest, which is zero)."""
+    lam = np.linalg.eigvals(sys._blocks()[0]) if sys.n_states else np.zeros(0, complex)
+    s = 1j * omega
+    factor = complex(sys.characteristic(np.array([s]))[0]) / complex(np.prod(s - lam))
+    rational = float(np.sum(np.pi / 2 - np.angle(s - lam))) - n * (np.pi / 2 - np.angle(s + w0))
+    return float(rational - np.angle(factor))
 
 
 def _last_kept(
@@ -313,11 +390,13 @@ def _contour(
     scale: Callable[[NDArray[np.complex128]], NDArray[np.float64]] | None = None,
     system: DelayedSystem | None = None,
     gain: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
+    neutral_top: float | None = None,
 ) -> Contour:
     """The argument principle's samples and count; *system* (whose characteristic function
     *chi* is) refines them in compiled code, and with *gain* (``|H_zz|`` of its one delay
     channel) counts the bands where that gain stays high without resolving the delay
-    (:func:`aodi._characteristic.refined_turn`)."""
+    (:func:`aodi._characteristic.refined_turn`). With *neutral_top* (a neutral channel,
+    :func:`neutral_frequency`) the grid ends there and the rest is added exactly."""
     lo, hi = frequency_span(models)
     w0 = max(float(np.sqrt(lo * hi)) * 1e-2, 1e-3)
 
@@ -328,6 +407,9 @@ def _contour(
     total: float | None = None
     if system is not None and gain is not None and delay > 0:
         grid, band = _banded_grid(models, delay, delay_until, gain)
+        if neutral_top is not None:  # a prefix of the grid, and its intervals' modes
+            k = int(np.count_nonzero(grid < neutral_top))
+            grid, band = np.append(grid[:k], neutral_top), band[: max(k, 1)]
         w = np.concatenate([[0.0], grid])
         band = np.concatenate([[DIRECT], band]).astype(np.int8)
         w, values, total = _refined(system, w, w0=w0, n=n, lo=lo, band=band)
@@ -351,6 +433,9 @@ def _contour(
         rel = float(np.min(np.abs(chi(s_all)) / np.maximum(scale(s_all), np.finfo(float).tiny)))
     if total is None:
         total = float(np.sum(np.angle(values[1:] / values[:-1])))
+    if neutral_top is not None and system is not None:  # the rest, exactly
+        total += _neutral_turn(system, float(w[-1]), w0=w0, n=n)
+        return _counted(total, min_abs, rel, w, values)
     # Beyond the grid, Phi stays within a half-plane around its limit (checked on a
     # tail grid); the remaining turn is below pi/2, so rounding is exact.
     tail = phi(np.logspace(np.log10(w[-1]), np.log10(w[-1]) + 3, 400))
@@ -360,6 +445,17 @@ def _contour(
             "argument principle: the characteristic function has not settled at the top "
             f"of the grid ({w[-1]:.3g} rad/s)"
         )
+    return _counted(total, min_abs, rel, w, values)
+
+
+def _counted(
+    total: float,
+    min_abs: float,
+    rel: float,
+    w: NDArray[np.float64],
+    values: NDArray[np.complex128],
+) -> Contour:
+    """The contour whose turn is *total*: ``-total / pi`` zeros, which must be an integer."""
     z = -total / np.pi
     count = round(z)
     if abs(z - count) > 0.45:
