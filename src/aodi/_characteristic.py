@@ -12,9 +12,31 @@ work, but its orthogonal similarity is a norm-wise perturbation of ``A``, and ne
 mode (the certificate line of :mod:`aodi.analysis._modes` passes within ``1e-8`` of one)
 it lost four digits of ``chi`` against the entry-wise backward error of elimination on
 the balanced matrix itself (``tests/test_resolvent.py`` holds both to 50 digits).
+
+*Bands* (:func:`refined_turn`, one delay channel). With one channel
+``chi = det(s I - A) (1 - h e)``, ``h = H_zz``, ``e = exp(-s tau)``:
+
+* where ``|h| > 1`` (a :data:`HIGH` band), ``1 - h e = -h e F`` with ``F = 1 - 1/(h e)``
+  in the disc of radius ``1/|h|`` around 1, so ``|arg F| < pi/2`` and ``F`` never turns
+  around the origin: the turn of ``Phi`` is that of the rational ``R = -det(s I - A) h
+  / (s + w0)^n``, plus ``-tau dw`` from ``e``, plus the change of ``arg F`` between the
+  ends;
+* where ``|h| < 1`` (a :data:`LOW` band), ``1 - h e`` stays in the disc of radius ``|h|``
+  around 1: the turn of ``Phi`` is that of ``R0 = det(s I - A) / (s + w0)^n`` plus the
+  change of ``arg(1 - h e)`` between the ends.
+
+``R`` and ``R0`` are bisected until each step turns at most *max_step*, as ``Phi``
+elsewhere; only where ``|h|`` is near 1 must the delay's rotation be sampled. A loop
+whose gain around the delay stays high up to frequencies where the delay turns
+thousands of times is then counted without sampling every turn. Every point evaluated
+in a band must have ``|h|`` above :data:`BAND_MIN_GAIN` (high) or below
+:data:`BAND_MAX_GAIN` (low), else the status is :data:`BAND_BROKEN` (the caller counts
+again without bands).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -381,13 +403,13 @@ def newton_roots(
 
 
 def _on_points(
-    kernel: object, a: FloatArray, b_z: FloatArray, c_z: FloatArray, d_zz: FloatArray,
+    kernel: Callable[..., None], a: FloatArray, b_z: FloatArray, c_z: FloatArray, d_zz: FloatArray,
     taus: FloatArray, s: ComplexArray,
 ) -> ComplexArray:  # fmt: skip
     pts = np.ascontiguousarray(s, dtype=np.complex128).reshape(-1)
     out = np.zeros(pts.size, dtype=np.complex128)
     arrays = (np.ascontiguousarray(x, dtype=np.float64) for x in (a, b_z, c_z, d_zz, taus))
-    kernel(*arrays, pts, out)  # type: ignore[operator]
+    kernel(*arrays, pts, out)
     return out
 
 
@@ -528,30 +550,31 @@ def _accepted(
     return turn + bounded, vb * fb
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _push(
+    stack_w: FloatArray, stack_v: ComplexArray, stack_f: ComplexArray, stack_d: NDArray[np.int64],
+    top: int, ends: tuple[float, float], values: tuple[complex, complex],
+    factors: tuple[complex, complex], depth: int,
+) -> int:  # fmt: skip  # pragma: no cover - compiled
+    """Push an interval (its ends, ``Phi`` or ``R`` there, ``F`` there, its depth); the new top."""
+    stack_w[top, 0], stack_w[top, 1] = ends
+    stack_v[top, 0], stack_v[top, 1] = values
+    stack_f[top, 0], stack_f[top, 1] = factors
+    stack_d[top] = depth
+    return top + 1
+
+
 @numba.njit(cache=True, nogil=True)
 def _refined_turn(
-    a: FloatArray,
-    b_z: FloatArray,
-    c_z: FloatArray,
-    d_zz: FloatArray,
-    taus: FloatArray,
-    grid: FloatArray,
-    band: NDArray[np.int8],
-    w0: float,
-    n: int,
-    max_step: float,
-    noise_width: float,
-    lo: float,
-    max_depth: int,
-    out_w: FloatArray,
-    out_v: ComplexArray,
-) -> tuple[int, int, float, float]:  # pragma: no cover - compiled; covered through refined_turn
+    a: FloatArray, b_z: FloatArray, c_z: FloatArray, d_zz: FloatArray, taus: FloatArray,
+    grid: FloatArray, band: NDArray[np.int8], w0: float, n: int, max_step: float,
+    noise_width: float, lo: float, max_depth: int, out_w: FloatArray, out_v: ComplexArray,
+) -> tuple[int, int, float, float]:  # fmt: skip  # pragma: no cover - compiled
     """``Phi`` on *grid*, every interval bisected until the phase turns by at most *max_step*
     across it, and the total turn, the intervals flagged in *band* counted through ``R``
     (see :func:`refined_turn`); returns the status, the number of points written, the
-    frequency of a failure and the turn. One function on purpose: the bisection of each
-    interval as a compiled function of its own cost 4 % of a delayed verdict (a call per
-    interval; numba's IR inlining refuses it)."""
+    frequency of a failure and the turn. The bisection stays in this loop on purpose: as a
+    compiled function of its own (a call per interval) it cost 4 % of a delayed verdict."""
     nn, k = b_z.shape
     mat = np.empty((nn + k, nn + k), dtype=np.complex128)
     mat_a = np.empty((nn, nn), dtype=np.complex128)
@@ -559,17 +582,14 @@ def _refined_turn(
     e = np.empty(k, dtype=np.complex128)
     pivots = np.empty(nn + k, dtype=np.int64)
     tau = taus[0] if k else 0.0
-    cap = out_w.size
     stack_w = np.empty((max_depth + 2, 2))
     stack_v = np.empty((max_depth + 2, 2), dtype=np.complex128)  # Phi or R
     stack_f = np.empty((max_depth + 2, 2), dtype=np.complex128)  # F (bands)
     stack_d = np.empty(max_depth + 2, dtype=np.int64)
-    total = 0.0
-    count = 0
+    total, count = 0.0, 0
     vr, fr, pr = 0j, 0j, 0j
     for i in range(grid.size - 1):
-        wl, wr = grid[i], grid[i + 1]
-        mode = band[i]
+        wl, wr, mode = grid[i], grid[i + 1], band[i]
         if i > 0 and band[i - 1] == mode:  # the last interval's right end is this left
             vl, fl, pl = vr, fr, pr
         else:
@@ -584,13 +604,8 @@ def _refined_turn(
         if i == 0:
             if pl == 0:
                 return AXIS_ZERO, 0, wl, total
-            out_w[0], out_v[0] = wl, pl
-            count = 1
-        stack_w[0, 0], stack_w[0, 1] = wl, wr
-        stack_v[0, 0], stack_v[0, 1] = vl, vr
-        stack_f[0, 0], stack_f[0, 1] = fl, fr
-        stack_d[0] = 0
-        top = 1
+            out_w[0], out_v[0], count = wl, pl, 1
+        top = _push(stack_w, stack_v, stack_f, stack_d, 0, (wl, wr), (vl, vr), (fl, fr), 0)
         while top > 0:  # depth first, left half first: points come out sorted
             top -= 1
             a_w, b_w = stack_w[top, 0], stack_w[top, 1]
@@ -602,7 +617,7 @@ def _refined_turn(
             q = vb / va
             turn = np.arctan2(q.imag, q.real)
             if not abs(turn) > max_step:  # resolved (or not finite: reported by the caller)
-                if count >= cap:
+                if count >= out_w.size:
                     return TOO_MANY, count, b_w, total
                 step, phi_b = _accepted(mode, turn, tau, a_w, b_w, fa, fb, vb)
                 total += step
@@ -618,16 +633,11 @@ def _refined_turn(
                                     wm, w0, n)  # fmt: skip
             if not ok:
                 return BAND_BROKEN, count, wm, total
-            stack_w[top, 0], stack_w[top, 1] = wm, b_w  # the right half, done second
-            stack_v[top, 0], stack_v[top, 1] = vm, vb
-            stack_f[top, 0], stack_f[top, 1] = fm, fb
-            stack_d[top] = depth + 1
-            top += 1
-            stack_w[top, 0], stack_w[top, 1] = a_w, wm
-            stack_v[top, 0], stack_v[top, 1] = va, vm
-            stack_f[top, 0], stack_f[top, 1] = fa, fm
-            stack_d[top] = depth + 1
-            top += 1
+            # the right half is done second
+            top = _push(stack_w, stack_v, stack_f, stack_d, top, (wm, b_w), (vm, vb), (fm, fb),
+                        depth + 1)  # fmt: skip
+            top = _push(stack_w, stack_v, stack_f, stack_d, top, (a_w, wm), (va, vm), (fa, fm),
+                        depth + 1)  # fmt: skip
     return REFINED, count, 0.0, total
 
 
@@ -642,24 +652,7 @@ def refined_turn(
     the intervals flagged in *band* (one delay channel only) are counted without resolving
     the delay.
 
-    With one channel ``chi = det(s I - A) (1 - h e)``, ``h = H_zz``, ``e = exp(-s tau)``:
-
-    * where ``|h| > 1`` (a :data:`HIGH` band), ``1 - h e = -h e F`` with ``F = 1 - 1/(h e)``
-      in the disc of radius ``1/|h|`` around 1, so ``|arg F| < pi/2`` and ``F`` never turns
-      around the origin: the turn of ``Phi`` is that of the rational ``R = -det(s I - A) h
-      / (s + w0)^n``, plus ``-tau dw`` from ``e``, plus the change of ``arg F`` between the
-      ends;
-    * where ``|h| < 1`` (a :data:`LOW` band), ``1 - h e`` stays in the disc of radius ``|h|``
-      around 1: the turn of ``Phi`` is that of ``R0 = det(s I - A) / (s + w0)^n`` plus the
-      change of ``arg(1 - h e)`` between the ends.
-
-    ``R`` and ``R0`` are bisected until each step turns at most *max_step*, as ``Phi``
-    elsewhere; only where ``|h|`` is near 1 must the delay's rotation be sampled. A loop
-    whose gain around the delay stays high up to frequencies where the delay turns
-    thousands of times is then counted without sampling every turn. Every point evaluated
-    in a band must have ``|h|`` above :data:`BAND_MIN_GAIN` (high) or below
-    :data:`BAND_MAX_GAIN` (low), else the status is :data:`BAND_BROKEN` (the caller counts
-    again without bands).
+    How a band is counted is in the module docstring (*Bands*).
 
     Parameters
     ----------

@@ -100,7 +100,7 @@ def _no_modes() -> NDArray[np.complex128]:
 class Controller:
     """A linear controller ``u = K [r; y]`` and what is known about its realisation.
 
-    Attributes
+    Parameters
     ----------
     K : System
         Inputs ``[r; y]`` (each as wide as the plant's output), outputs ``u``

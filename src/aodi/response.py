@@ -63,7 +63,7 @@ def steady_amplitude(t: ArrayLike, x: ArrayLike, *, last: float = STEADY_WINDOW)
 class TimeResponse:
     """A time response: a time axis and named signals on it.
 
-    Attributes
+    Parameters
     ----------
     t : ndarray
         Time (s), increasing, up to the end or to where the response diverged.

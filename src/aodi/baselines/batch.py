@@ -509,7 +509,7 @@ def compare_batch(
             for name in ("simc", "aodi_imc", "aodi_paper"):
                 bar.set_postfix_str(f"{plant.name} {name}")
                 try:
-                    row, run = _row(plant, name, t, simc_noise)  # type: ignore[arg-type]
+                    row, run = _row(plant, name, t, simc_noise)
                 except ModelError as exc:
                     row, run = BatchRow(plant=plant.name, controller=name, applicable=False,
                                         reason=str(exc)), None  # fmt: skip

@@ -20,6 +20,7 @@ import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TypedDict
 
 import numpy as np
 import pyarrow as pa
@@ -207,20 +208,32 @@ def _evaluate(
             metrics = _responses(spec, [m[1] for m in members],
                                  [rows[k].sample for k, _ in members])  # fmt: skip
         except AodiError as exc:  # e.g. the file's [limits]: every member says why
-            metrics = [{"error": " ".join(str(exc).split())[:300]}] * len(members)
+            metrics = [_Metrics(error=" ".join(str(exc).split())[:300])] * len(members)
         for (k, _), changes in zip(members, metrics, strict=True):
-            rows[k] = dataclasses.replace(rows[k], **changes)  # type: ignore[arg-type]
+            rows[k] = dataclasses.replace(rows[k], **changes)
     return rows
 
 
-def _decimated(res: TimeResponse) -> dict[str, tuple[float, ...]]:
+def _decimated(res: TimeResponse) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The error's trace for the spaghetti plot: at most TRACE_POINTS samples of ``t``, ``e``."""
     step = max(1, math.ceil(res.t.size / TRACE_POINTS))
-    return {"trace_t": tuple(res.t[::step].tolist()), "trace_e": tuple(res.e[::step].tolist())}
+    return tuple(res.t[::step].tolist()), tuple(res.e[::step].tolist())
+
+
+class _Metrics(TypedDict, total=False):
+    """The fields of a :class:`SampleRow` that the batch simulation fills in (or its error)."""
+
+    step_max_error: float | None
+    sine_error_amplitude: float | None
+    noise_rms: float | None
+    trace_t: tuple[float, ...] | None
+    trace_e: tuple[float, ...] | None
+    error: str | None
 
 
 def _responses(
     spec: CampaignSpec, loops: list[ClosedLoop], samples: list[int]
-) -> list[dict[str, object]]:
+) -> list[_Metrics]:
     """Step, sine (and noise) metrics of loops of one structure, by batch simulation."""
     start = spec.analysis.simulation.reference_start
     t = sample_grid(spec)
@@ -232,14 +245,14 @@ def _responses(
         noises = list(simulate_batch(loops, t, 0.0, d))
     out = []
     for i, step, sine, run in zip(samples, steps, sines, noises, strict=True):
-        m: dict[str, object] = {
+        m: _Metrics = {
             "step_max_error": None if step.diverged else step.max_abs(),
             "sine_error_amplitude": None if sine.diverged else sine.amplitude(last=STEADY_WINDOW),
         }
         if run is not None:
             m["noise_rms"] = None if run.diverged else run.rms("e", since=0.1 * float(t[-1]))
         if i < TRACE_POOL and not sine.diverged:
-            m.update(_decimated(sine))
+            m["trace_t"], m["trace_e"] = _decimated(sine)
         out.append(m)
     return out
 

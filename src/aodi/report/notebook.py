@@ -232,7 +232,7 @@ def summary_html(s: LoopSummary, *, figure: bool = True) -> str:
     return f'{box}{table}<div style="max-width:34em">{bode}</div></div>'
 
 
-_RENDERERS: tuple[tuple[type, Callable[[Any], str]], ...] = (
+_RENDERERS: tuple[tuple[type[Any], Callable[[Any], str]], ...] = (
     (LoopSummary, summary_html),
     (StabilityVerdict, stability_html),
     (SmallGainResult, small_gain_html),
@@ -251,4 +251,4 @@ def install() -> None:
         The types are changed in place.
     """
     for cls, render in _RENDERERS:
-        cls._repr_html_ = render  # type: ignore[attr-defined]
+        cls._repr_html_ = render
