@@ -491,7 +491,7 @@ def load_config(path: str | Path) -> Analysis:
     Parameters
     ----------
     path : str or Path
-        The TOML file.
+        The analysis file (TOML: ``[plant]``, ``[primary]``, ``[filter]``, ...).
 
     Returns
     -------
@@ -514,7 +514,7 @@ def load_tune_config(path: str | Path) -> Tuning:
     Parameters
     ----------
     path : str or Path
-        The TOML file.
+        The tuning file (TOML: ``[primary]``, ``[plants.NAME]``, ``[tune]``).
 
     Returns
     -------

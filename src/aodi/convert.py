@@ -83,7 +83,7 @@ def to_control_ss(model: TransferFunction | StateSpace) -> control.StateSpace:
     control.StateSpace
         A balanced realisation.
     """
-    ss = model.to_ss() if isinstance(model, TransferFunction) else model
+    ss = model.to_ss()
     sys = control.ss(np.asarray(ss.A), np.asarray(ss.B), np.asarray(ss.C), np.asarray(ss.D))
     sys.delay = ss.delay
     _warn_delay(ss.delay, "python-control")

@@ -189,6 +189,23 @@ class StateSpace:
         """Frequency response at *omega* (rad/s), shape ``omega.shape + (p, m)``."""
         return self.evaluate(1j * np.asarray(omega, dtype=np.float64))
 
+    def to_ss(self) -> StateSpace:
+        """This model (a :class:`~aodi.models.TransferFunction` realises itself by the same
+        name): code that needs matrices calls ``to_ss()`` on either, without asking which.
+
+        Returns
+        -------
+        StateSpace
+            *self*.
+
+        Examples
+        --------
+        >>> sys = StateSpace([[-1.0]], [[1.0]], [[1.0]], [[0.0]], delay=0.1)
+        >>> sys.to_ss() is sys
+        True
+        """
+        return self
+
     def canonical(self) -> Canonical:
         """The rational part and delay channels (the System protocol).
 

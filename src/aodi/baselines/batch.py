@@ -253,7 +253,7 @@ def residence_time(G: TransferFunction) -> float:
     Parameters
     ----------
     G : TransferFunction
-        The plant.
+        A plant of the batch (its delay included).
 
     Returns
     -------
@@ -283,7 +283,7 @@ def horizon(G: TransferFunction) -> tuple[float, float]:
     Parameters
     ----------
     G : TransferFunction
-        The plant.
+        A plant of the batch.
 
     Returns
     -------

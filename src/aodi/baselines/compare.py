@@ -47,16 +47,15 @@ __all__ = [
     "Comparison",
     "Scenario",
     "adaptive_delay_tolerances",
+    "adaptive_run",
     "compare_loop",
     "cut",
     "delay_margin",
     "delay_tolerance",
-    "l1_run",
     "linear_baselines",
     "linear_left_out",
     "loop_response",
     "loop_run",
-    "mrac_run",
     "not_applicable",
     "scenario_signals",
 ]
@@ -210,13 +209,14 @@ def loop_run(loop: Loop, name: str, dt: float) -> TimeResponse:
     return loop_response(loop, *scenario_signals(name, dt))
 
 
-def l1_run(law: L1Adaptive, G: TransferFunction, name: str, dt: float) -> TimeResponse:
-    """L1 adaptive control on scenario *name* around the plant *G*.
+def adaptive_run(law: L1Adaptive | MRAC, G: TransferFunction, name: str, dt: float) -> TimeResponse:
+    """An adaptive controller (L1 or MRAC, each its own nonlinear simulator) on scenario *name*.
 
     Parameters
     ----------
-    law : L1Adaptive
-        The parameters.
+    law : L1Adaptive or MRAC
+        The adaptive law and its parameters (:func:`~aodi.baselines.l1.simulate_l1` or
+        :func:`~aodi.baselines.mrac.simulate_mrac` runs it).
     G : TransferFunction
         The plant.
     name : str
@@ -229,29 +229,10 @@ def l1_run(law: L1Adaptive, G: TransferFunction, name: str, dt: float) -> TimeRe
     TimeResponse
         The run, cut at :data:`THRESHOLD`.
     """
-    return cut(simulate_l1(law, G, *scenario_signals(name, dt), limit=THRESHOLD))
-
-
-def mrac_run(law: MRAC, G: TransferFunction, name: str, dt: float) -> TimeResponse:
-    """MRAC on scenario *name* around the plant *G*.
-
-    Parameters
-    ----------
-    law : MRAC
-        The adaptive law.
-    G : TransferFunction
-        The plant.
-    name : str
-        A key of :data:`SCENARIOS`.
-    dt : float
-        Output step (s).
-
-    Returns
-    -------
-    TimeResponse
-        The run, cut at :data:`THRESHOLD`.
-    """
-    return cut(simulate_mrac(law, G, *scenario_signals(name, dt), limit=THRESHOLD))
+    signals = scenario_signals(name, dt)
+    if isinstance(law, L1Adaptive):
+        return cut(simulate_l1(law, G, *signals, limit=THRESHOLD))
+    return cut(simulate_mrac(law, G, *signals, limit=THRESHOLD))
 
 
 def delay_margin(loop: Loop) -> float:

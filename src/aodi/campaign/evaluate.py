@@ -156,7 +156,7 @@ def sample_grid(spec: CampaignSpec) -> np.ndarray:
     Parameters
     ----------
     spec : CampaignSpec
-        The campaign.
+        The campaign (its ``[simulation]`` horizon and step).
 
     Returns
     -------
@@ -281,7 +281,7 @@ def evaluate_nominal(spec: CampaignSpec) -> SampleRow:
     Parameters
     ----------
     spec : CampaignSpec
-        The campaign.
+        The campaign (its file's plant is the nominal).
 
     Returns
     -------

@@ -53,7 +53,7 @@ def table_schema(spec: CampaignSpec) -> pa.Schema:
     Parameters
     ----------
     spec : CampaignSpec
-        The campaign.
+        The campaign (its uncertain parameters name the columns).
 
     Returns
     -------

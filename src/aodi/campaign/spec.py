@@ -318,7 +318,8 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     Parameters
     ----------
     path : str or Path
-        The TOML file.
+        The campaign file (TOML: the analysis tables, ``[campaign]``,
+        ``[uncertain.NAME]``).
 
     Returns
     -------

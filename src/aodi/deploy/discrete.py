@@ -171,7 +171,7 @@ class DigitalController:
 
 def _c2d(tf: TransferFunction | StateSpace, ts: float, how: str) -> tuple[FloatArray, ...]:
     """``(A, B, C, D)`` of a (balanced) realisation discretised by *how* (scipy)."""
-    ss = tf.to_ss() if isinstance(tf, TransferFunction) else tf
+    ss = tf.to_ss()
     if ss.n_states == 0:
         return (np.zeros((0, 0)), np.zeros((0, ss.n_inputs)), np.zeros((ss.n_outputs, 0)),
                 np.asarray(ss.D, dtype=float))  # fmt: skip

@@ -20,8 +20,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING, Any, Literal
 
 from ..report.document import Document
-from ..report.files import save_figure, write_document, write_folder
-from ..report.serialize import write_json
+from ..report.files import write_report
 from .rohrs.compute import RohrsResults
 from .two_cart.compute import TwoCartResults
 
@@ -122,13 +121,8 @@ def write_reproduction(
         The files written.
     """
 
-    def fill(folder: Path) -> None:
-        for stem, fig in figures.items():
-            save_figure(fig, folder, stem, dpi=dpi, svg=False)  # the paper's figures: PNG
-        write_document(folder, doc)
-        write_json(folder / "metrics.json", rep)
-
-    return write_folder(out, fill)
+    return write_report(out, figures=figures, document=doc, data=("metrics.json", rep),
+                        svg=False, dpi=dpi)  # the paper's figures: PNG only  # fmt: skip
 
 
 def model_settings(module: ModuleType) -> dict[str, Any]:

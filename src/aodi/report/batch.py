@@ -12,8 +12,7 @@ import numpy as np
 from ..baselines.batch import BatchComparison, BatchRow
 from . import plotting
 from .document import Document
-from .files import save_figure, write_document, write_folder
-from .serialize import write_json
+from .files import write_report
 
 __all__ = ["batch_summary", "batch_table", "write_batch_report"]
 
@@ -30,7 +29,7 @@ def batch_table(c: BatchComparison) -> tuple[list[str], list[list[str]]]:
     Parameters
     ----------
     c : BatchComparison
-        The comparison.
+        The batch, every plant and controller.
 
     Returns
     -------
@@ -72,7 +71,7 @@ def batch_summary(c: BatchComparison) -> list[str]:
     Parameters
     ----------
     c : BatchComparison
-        The comparison.
+        The batch (its rows' IAE against SIMC's).
 
     Returns
     -------
@@ -143,9 +142,9 @@ def write_batch_report(c: BatchComparison, out: Path) -> list[Path]:
     Parameters
     ----------
     c : BatchComparison
-        The comparison.
+        The batch, computed once.
     out : Path
-        The folder.
+        The folder: report.md, report.html, comparison.json and the figures.
 
     Returns
     -------
@@ -153,15 +152,13 @@ def write_batch_report(c: BatchComparison, out: Path) -> list[Path]:
         The files written.
     """
 
-    def fill(folder: Path) -> None:
-        iae = {p: {} for p in c.runs}  # type: dict[str, dict[str, tuple[float | None, float | None]]]
-        for r in c.rows:
-            iae.setdefault(r.plant, {})[r.controller] = (r.iae_setpoint, r.iae_load)
-        save_figure(plotting.plot_batch_iae(iae), folder, "iae", svg=False)
-        for fam, plants in _families(c).items():
-            fig = plotting.plot_batch_responses({p: c.runs[p] for p in plants}, fam)
-            save_figure(fig, folder, f"responses_{fam}", svg=False)
-        write_document(folder, _document(c))
-        write_json(folder / "comparison.json", c)
-
-    return write_folder(out, fill)
+    iae = {p: {} for p in c.runs}  # type: dict[str, dict[str, tuple[float | None, float | None]]]
+    for r in c.rows:
+        iae.setdefault(r.plant, {})[r.controller] = (r.iae_setpoint, r.iae_load)
+    figures = {"iae": plotting.plot_batch_iae(iae)}
+    for fam, plants in _families(c).items():
+        figures[f"responses_{fam}"] = plotting.plot_batch_responses(
+            {p: c.runs[p] for p in plants}, fam
+        )
+    return write_report(out, figures=figures, document=_document(c),
+                        data=("comparison.json", c), svg=False)  # fmt: skip

@@ -16,8 +16,7 @@ from ..campaign.spec import CampaignSpec
 from ..campaign.summary import CampaignSummary, worst_analysis_file
 from . import plotting
 from .document import Document
-from .files import save_figure, write_document, write_folder
-from .serialize import write_json
+from .files import write_report
 from .text import number_text
 
 __all__ = ["campaign_document", "write_campaign_report"]
@@ -109,21 +108,15 @@ def write_campaign_report(
     """
     names = [n for n, _ in s.influence][:2]
 
-    def fill(folder: Path) -> None:
-        save_figure(plotting.plot_spaghetti(s.sine_runs, s.nominal_sine), folder, "spaghetti",
-                    svg=False)  # fmt: skip
-        cols = {m: [v for v in _column(table, m) if v is not None] for m in METRICS}
-        hist = plotting.plot_histograms(
-            {k: v for k, v in cols.items() if v}, marks={"small_gain_peak": 1.0}
-        )
-        save_figure(hist, folder, "histograms", svg=False)
-        x, y = [*names, "sample", "sample"][:2]
-        fig = plotting.plot_stability_scatter(
-            _column(table, x), _column(table, y), _column(table, "stable"), (x, y)
-        )
-        save_figure(fig, folder, "scatter", svg=False)
-        write_document(folder, campaign_document(spec, s))
-        write_json(folder / "summary.json", s)
-        (folder / "worst.toml").write_text(worst_analysis_file(spec, s.worst))
-
-    return write_folder(out, fill)
+    cols = {m: [v for v in _column(table, m) if v is not None] for m in METRICS}
+    x, y = [*names, "sample", "sample"][:2]
+    figures = {
+        "spaghetti": plotting.plot_spaghetti(s.sine_runs, s.nominal_sine),
+        "histograms": plotting.plot_histograms({k: v for k, v in cols.items() if v},
+                                               marks={"small_gain_peak": 1.0}),
+        "scatter": plotting.plot_stability_scatter(_column(table, x), _column(table, y),
+                                                   _column(table, "stable"), (x, y)),
+    }  # fmt: skip
+    return write_report(out, figures=figures, document=campaign_document(spec, s),
+                        data=("summary.json", s), svg=False,
+                        texts={"worst.toml": worst_analysis_file(spec, s.worst)})  # fmt: skip

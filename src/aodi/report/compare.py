@@ -10,8 +10,7 @@ from pathlib import Path
 from ..baselines.compare import THRESHOLD, Comparison
 from . import plotting
 from .document import Document
-from .files import save_figure, write_document, write_folder
-from .serialize import write_json
+from .files import write_report
 
 __all__ = ["write_comparison_report"]
 
@@ -57,9 +56,9 @@ def write_comparison_report(c: Comparison, out: Path) -> list[Path]:
     Parameters
     ----------
     c : Comparison
-        The runs.
+        The runs, computed once.
     out : Path
-        The folder.
+        The folder: report.md, report.html, comparison.json and a figure per scenario.
 
     Returns
     -------
@@ -67,16 +66,11 @@ def write_comparison_report(c: Comparison, out: Path) -> list[Path]:
         The files written.
     """
 
-    def fill(folder: Path) -> None:
-        scenarios = list(next(iter(c.runs.values())))
-        for s in scenarios:
-            fig = plotting.plot_comparison({n: runs[s] for n, runs in c.runs.items()}, s)
-            save_figure(fig, folder, s, svg=False)
-        bars = {n: {s: r.metrics().rms_error for s, r in runs.items()}
-                for n, runs in c.runs.items()}  # fmt: skip
-        save_figure(plotting.plot_metric_bars(bars, "RMS of e = r - y"), folder, "rms_error",
-                    svg=False)  # fmt: skip
-        write_document(folder, _document(c))
-        write_json(folder / "comparison.json", c)
-
-    return write_folder(out, fill)
+    scenarios = list(next(iter(c.runs.values())))
+    figures = {s: plotting.plot_comparison({n: runs[s] for n, runs in c.runs.items()}, s)
+               for s in scenarios}  # fmt: skip
+    bars = {n: {s: r.metrics().rms_error for s, r in runs.items()}
+            for n, runs in c.runs.items()}  # fmt: skip
+    figures["rms_error"] = plotting.plot_metric_bars(bars, "RMS of e = r - y")
+    return write_report(out, figures=figures, document=_document(c),
+                        data=("comparison.json", c), svg=False)  # fmt: skip

@@ -12,14 +12,15 @@ import shutil
 import tempfile
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .document import Document
+from .serialize import write_json
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["save_figure", "write_document", "write_files", "write_folder"]
+__all__ = ["save_figure", "write_document", "write_files", "write_folder", "write_report"]
 
 
 def write_folder(out: Path, fill: Callable[[Path], None]) -> list[Path]:
@@ -132,3 +133,53 @@ def write_document(folder: Path, doc: Document, stem: str = "report") -> None:
     """
     (folder / f"{stem}.md").write_text(doc.markdown())
     (folder / f"{stem}.html").write_text(doc.html(folder))
+
+
+def write_report(
+    out: Path,
+    *,
+    figures: Mapping[str, Figure],
+    document: Document,
+    data: tuple[str, Any],
+    svg: bool = True,
+    dpi: int = 110,
+    texts: Mapping[str, str] | None = None,
+) -> list[Path]:
+    """A report's folder, all at once: its figures, ``report.md``/``report.html``, its JSON.
+
+    Every report aodi writes (an analysis, a campaign, a comparison, a batch, a
+    reproduction) is this: the figures first (the HTML embeds them), then the
+    document, the JSON document and any other text files.
+
+    Parameters
+    ----------
+    out : Path
+        The folder (refused if it exists and is not a folder).
+    figures : mapping of str to Figure
+        File stem and figure (:func:`save_figure`).
+    document : Document
+        The report.
+    data : tuple of (str, object)
+        The JSON document's file name and the document (:func:`~aodi.report.serialize.write_json`).
+    svg : bool, optional
+        Also write each figure as SVG.
+    dpi : int, optional
+        Resolution of the PNGs.
+    texts : mapping of str to str, optional
+        Further files (name and text), such as a campaign's ``worst.toml``.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+
+    def fill(folder: Path) -> None:
+        for stem, fig in figures.items():
+            save_figure(fig, folder, stem, dpi=dpi, svg=svg)
+        write_document(folder, document)
+        write_json(folder / data[0], data[1])
+        for name, text in (texts or {}).items():
+            (folder / name).write_text(text)
+
+    return write_folder(out, fill)

@@ -14,9 +14,8 @@ from typing import TYPE_CHECKING
 from ..summary import LoopSummary
 from . import plotting
 from .document import Document
-from .files import save_figure, write_document, write_folder
+from .files import write_report
 from .schema import AnalysisDocument
-from .serialize import write_json
 from .text import number_text as _fmt
 from .text import stability_word
 
@@ -160,11 +159,6 @@ def write_loop_report(document: AnalysisDocument, out: Path, *, title: str) -> l
         If *out* exists and is not a folder (nothing is written).
     """
     s = document.summary
-
-    def fill(folder: Path) -> None:
-        for stem, _, draw in FIGURES:
-            save_figure(draw(s), folder, stem)
-        write_document(folder, loop_document(s, title))
-        write_json(folder / "analysis.json", document)
-
-    return write_folder(out, fill)
+    return write_report(out, figures={stem: draw(s) for stem, _, draw in FIGURES},
+                        document=loop_document(s, title),
+                        data=("analysis.json", document))  # fmt: skip

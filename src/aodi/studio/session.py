@@ -229,7 +229,7 @@ class StudioSession:
         Parameters
         ----------
         path : str or Path
-            The TOML file.
+            The analysis or campaign file to start from (TOML).
 
         Returns
         -------

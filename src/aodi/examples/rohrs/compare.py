@@ -10,11 +10,10 @@ from ...baselines.compare import (
     SWEEP_HORIZON,
     Comparison,
     adaptive_delay_tolerances,
+    adaptive_run,
     delay_margin,
-    l1_run,
     linear_baselines,
     loop_run,
-    mrac_run,
 )
 from ...baselines.l1 import L1Adaptive
 from ...baselines.mrac import MRAC
@@ -42,7 +41,7 @@ def rohrs_motivation(*, dt: float = 1e-3) -> dict[str, dict[str, TimeResponse]]:
     loop = ClosedLoop(AODIDesign.from_eps(rohrs.primary_model(), rohrs.EPS), rohrs.plant())
     names = ("rohrs_sine", "rohrs_disturbed")
     return {"aodi": {n: loop_run(loop, n, dt) for n in names},
-            "mrac": {n: mrac_run(MRAC(), rohrs.plant(), n, dt) for n in names}}  # fmt: skip
+            "mrac": {n: adaptive_run(MRAC(), rohrs.plant(), n, dt) for n in names}}  # fmt: skip
 
 
 def compare_rohrs(*, dt: float = 1e-3) -> Comparison:
@@ -68,10 +67,10 @@ def compare_rohrs(*, dt: float = 1e-3) -> Comparison:
     }  # fmt: skip
     loops: dict[str, Loop] = {"aodi": ClosedLoop(design, G)}
     runs = {"aodi": {n: loop_run(loops["aodi"], n, dt) for n in SCENARIOS},
-            "mrac": {n: mrac_run(law, G, n, dt) for n in SCENARIOS}}  # fmt: skip
+            "mrac": {n: adaptive_run(law, G, n, dt) for n in SCENARIOS}}  # fmt: skip
     l1 = L1Adaptive(omega=1.0 / rohrs.EPS)
     params["l1"] = dict(l1.parameters())
-    runs["l1"] = {n: l1_run(l1, G, n, dt) for n in SCENARIOS}
+    runs["l1"] = {n: adaptive_run(l1, G, n, dt) for n in SCENARIOS}
     for ctrl in linear_baselines(design):
         params[ctrl.name] = dict(ctrl.parameters)
         loops[ctrl.name] = Loop(ctrl, G)
