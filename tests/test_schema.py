@@ -230,3 +230,30 @@ def test_a_0_2_campaign_folder_keeps_its_nominal_row(tmp_path):
     assert read_nominal(out, spec) == row  # read where 0.2 left it
     _stdout(argv)  # resumed: nothing to compute, the row moved
     assert not (out / "nominal.parquet").exists() and read_nominal(out, spec) == row
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_random_systems_read_back_as_the_same_system(seed):
+    # seeded: transfer functions, state-space models (static ones too) and delayed systems
+    # written and read back answer the same frequency response and write the same JSON
+    from aodi.delay import DelayedSystem
+    from aodi.models import TransferFunction
+    from aodi.report.serialize import to_json
+    from aodi.statespace import StateSpace
+    from aodi.system import System
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(0, 4))
+    tf = TransferFunction(rng.normal(size=n + 1), np.poly(-rng.uniform(0.1, 10, size=n + 1)),
+                          delay=float(rng.uniform(0, 1)))  # fmt: skip
+    ss = StateSpace(rng.normal(size=(n, n)) - 3 * np.eye(n), rng.normal(size=(n, 1)),
+                    rng.normal(size=(1, n)), rng.normal(size=(1, 1)))  # fmt: skip
+    ds = DelayedSystem(StateSpace(rng.normal(size=(n, n)) - 3 * np.eye(n),
+                                  rng.normal(size=(n, 2)), rng.normal(size=(2, n)),
+                                  rng.normal(size=(2, 2)) * [[1, 1], [1, 0]]),
+                       (float(rng.uniform(0.1, 1)),))  # fmt: skip
+    w = np.logspace(-2, 2, 7)
+    for sys in (tf, ss, ds):
+        back = schema.decode(System, to_json(sys))
+        assert type(back) is type(sys) and to_json(back) == to_json(sys)
+        assert np.array_equal(back.freqresp(w), sys.freqresp(w))

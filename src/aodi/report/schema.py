@@ -361,7 +361,9 @@ def _special_types() -> dict[type, _Special]:
         return TransferFunction(v["num"], v["den"], delay=v["delay"])
 
     def read_ss(v: Any) -> StateSpace:
-        return StateSpace(*(np.asarray(v[k], dtype=float).reshape(_matrix(v[k])) for k in "ABCD"),
+        n, (p, m) = len(v["A"]), _matrix(v["D"])  # an empty B or C still has its shape
+        shapes = {"A": (n, n), "B": (n, m), "C": (p, n), "D": (p, m)}
+        return StateSpace(*(np.asarray(v[k], dtype=float).reshape(shapes[k]) for k in "ABCD"),
                           delay=v["delay"])  # fmt: skip
 
     def read_loop(v: Any) -> ClosedLoop:
