@@ -1,0 +1,213 @@
+"""A family of loops: a fixed controller around the plants of an uncertainty box.
+
+``G(p) = num(p)/den(p) e^(-delay(p) s)`` for every point ``p`` of a
+:class:`~aodi.robust.box.Box`, around a controller ``K`` with a rational
+unity-feedback form ``C = Nc/Dc`` (an AOD-DI design whose ``Gp`` has no dead
+time, a PID, any :class:`~aodi.controller.Controller` built by
+``Controller.error_feedback``). ``num``, ``den`` and ``delay`` are functions of
+the parameter dict written in plain arithmetic (``+ - * /`` and integer powers),
+so that they evaluate on floats (one plant, judged exactly by
+:func:`aodi.analysis.closed_loop_stability`) and on python-flint's balls (every
+plant of a sub-box at once, outward rounded).
+
+The closed loop's modes, other than the controller's fixed modes (the poles of
+``Gp`` for AOD-DI, stable and the same for every plant), are the zeros of
+
+    chi(s, p) = den(p)(s) Dc(s) + num(p)(s) Nc(s) e^(-delay(p) s),
+
+which :meth:`Family.enclose` bounds over a sub-box and a frequency interval.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from ..controller import AODIDesign, Controller
+from ..errors import ConfigError, ModelError
+from ..loop import ClosedLoop, Loop
+from ..models import TransferFunction
+from .box import Box
+
+__all__ = ["Family"]
+
+Coefficients = Callable[[Mapping[str, Any]], Sequence[Any]]
+
+
+def _listed(value: Any) -> list[Any]:
+    """A coefficient list, or a delay as a list of one."""
+    return list(value) if isinstance(value, list | tuple) else [value]
+
+
+def _horner(coefficients: Sequence[Any], s: Any) -> Any:
+    """The polynomial with *coefficients* (highest power first) at *s* (floats or balls)."""
+    out = s * 0
+    for c in coefficients:
+        out = out * s + c
+    return out
+
+
+@dataclass(frozen=True, init=False)
+class Family:
+    """A controller ``K`` around the plants ``num(p)/den(p) e^(-delay(p) s)``, ``p`` in *box*.
+
+    Parameters
+    ----------
+    K : Controller or AODIDesign
+        The fixed controller; it must have a rational unity-feedback form
+        (``Controller.feedback``; for AOD-DI, a ``Gp`` without dead time).
+    num, den : callable
+        ``p -> coefficients`` of the plant's numerator and denominator, highest power
+        first, in plain arithmetic of the parameter dict's values.
+    delay : callable, optional
+        ``p -> the plant's input delay (s)``; none without it.
+    box : Box
+        The parameters' ranges.
+
+    Raises
+    ------
+    ModelError
+        If *K* has no rational unity-feedback form, or the nominal plant is not a valid
+        transfer function.
+    ConfigError
+        If the loop is not strictly proper at the nominal point (a neutral family is
+        not certified), the functions name a parameter the box does not have, or do not
+        evaluate on intervals (not plain arithmetic: ``math.exp``, numpy, a branch).
+
+    Attributes
+    ----------
+    design : AODIDesign or None
+        The AOD-DI design *K* was, if it was one (its loops are built as ``ClosedLoop``).
+    parts : tuple of list of float
+        ``Nc`` and ``Dc`` of ``C`` (highest power first).
+    """
+
+    K: Controller
+    design: AODIDesign | None
+    parts: tuple[list[float], list[float]]
+    num: Coefficients
+    den: Coefficients
+    delay: Callable[[Mapping[str, Any]], Any] | None
+    box: Box
+
+    def __init__(
+        self,
+        K: Controller | AODIDesign,
+        *,
+        num: Coefficients,
+        den: Coefficients,
+        delay: Callable[[Mapping[str, Any]], Any] | None = None,
+        box: Box,
+    ) -> None:
+        design = K if isinstance(K, AODIDesign) else None
+        controller = K.controller if isinstance(K, AODIDesign) else K
+        if controller.feedback is None:
+            raise ModelError("the robust analysis needs a controller with a rational "
+                             "unity-feedback form u = C (r - y) (for AOD-DI: a Gp without "
+                             "dead time)")  # fmt: skip
+        C = controller.feedback
+        for name, value in (("K", controller), ("box", box), ("design", design),
+                            ("parts", (C.num.tolist(), C.den.tolist()))):  # fmt: skip
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "num", num)
+        object.__setattr__(self, "den", den)
+        object.__setattr__(self, "delay", delay)
+        try:
+            G = self.plant(box.nominal)
+        except KeyError as exc:
+            raise ConfigError(f"the plant's functions use the parameter {exc}, which the box "
+                              f"does not have (it has {', '.join(box)})") from None  # fmt: skip
+        self._check_balls()
+        if G.relative_degree + C.relative_degree < 1:
+            raise ConfigError("the loop C G is not strictly proper at the nominal plant: a "
+                              "neutral family, which aodi.robust does not certify")  # fmt: skip
+
+    def _check_balls(self) -> None:
+        """Refuse, by name, functions that do not evaluate faithfully on balls: each value
+        on the whole box's balls must hold the values at its vertices and centre (a
+        ``math.exp`` or numpy call turns a ball into one number; a branch picks one side)."""
+        from flint import arb
+
+        ranges = self.box.ranges
+        balls = {n: arb(0.5 * (lo + hi), 0.5 * (hi - lo)) for n, (lo, _, hi) in ranges.items()}
+        sides = [(lo, hi) for lo, _, hi in ranges.values()]
+        corners = itertools.islice(itertools.product(*sides), 16)
+        points = [{n: 0.5 * (lo + hi) for n, (lo, _, hi) in ranges.items()}]
+        points += [dict(zip(ranges, c, strict=True)) for c in corners]
+        for name, f in (("num", self.num), ("den", self.den), ("delay", self.delay)):
+            if f is None:
+                continue
+            try:
+                enclosure = [arb(c) for c in _listed(f(balls))]
+                faithful = all(
+                    len(values) == len(enclosure)
+                    and all(e.contains(arb(v)) for e, v in zip(enclosure, values, strict=True))
+                    for values in (_listed(f(q)) for q in points)
+                )
+            except (TypeError, ValueError, AttributeError) as exc:
+                faithful, why = False, f"{type(exc).__name__}: {exc}"
+            else:
+                why = "its value over the box misses its value at a corner"
+            if not faithful:
+                raise ConfigError(
+                    f"{name}(p) does not evaluate on intervals ({why}); write it in plain "
+                    "arithmetic of the parameters (+ - * / and integer powers), without math "
+                    "or numpy functions or branches, so that it can be bounded over the box"
+                )
+
+    def plant(self, p: Mapping[str, float]) -> TransferFunction:
+        """The plant at the point *p*.
+
+        Parameters
+        ----------
+        p : mapping of str to float
+            A value for each parameter.
+
+        Returns
+        -------
+        TransferFunction
+            ``num(p)/den(p) e^(-delay(p) s)``.
+        """
+        tau = 0.0 if self.delay is None else float(self.delay(p))
+        return TransferFunction([float(c) for c in self.num(p)],
+                                [float(c) for c in self.den(p)], delay=tau)  # fmt: skip
+
+    def loop(self, p: Mapping[str, float]) -> Loop:
+        """The loop at the point *p* (an AOD-DI design's own :class:`ClosedLoop`).
+
+        Parameters
+        ----------
+        p : mapping of str to float
+            A value for each parameter.
+
+        Returns
+        -------
+        Loop
+            ``K`` around :meth:`plant`.
+        """
+        G = self.plant(p)
+        return ClosedLoop(self.design, G) if self.design is not None else Loop(self.K, G)
+
+    def enclose(self, p: Mapping[str, Any], s: Any) -> Any:
+        """``chi(s, p)`` for balls *p* (a sub-box) and *s* (a frequency interval, ``j w``).
+
+        Parameters
+        ----------
+        p : mapping of str to flint.arb
+            The parameters' balls.
+        s : flint.acb
+            The points ``s``.
+
+        Returns
+        -------
+        flint.acb
+            A ball that holds ``chi(s, p)`` for every point of the balls.
+        """
+        from flint import acb
+
+        nc, dc = self.parts
+        e = acb(1) if self.delay is None else (-(self.delay(p)) * s).exp()
+        return (_horner(self.den(p), s) * _horner(dc, s)
+                + _horner(self.num(p), s) * _horner(nc, s) * e)  # fmt: skip

@@ -1,0 +1,361 @@
+"""The robust stability margin of a family, certified by zero exclusion.
+
+The family (:class:`~aodi.robust.family.Family`) is stable on the box scaled by
+``alpha`` if its nominal loop is stable and, as the plant moves continuously
+through the box, no closed-loop mode crosses the imaginary axis or arrives from
+infinity. For a strictly proper loop a mode can come from infinity only where the
+leading coefficient of ``den(p) Dc`` vanishes, and it crosses the axis only where
+``chi(j w, p) = 0``. Both are excluded by branch and bound: a sub-box (with a
+frequency interval) is done when python-flint's outward-rounded ball of ``chi``
+(resp. of the leading coefficient) leaves out 0; otherwise it is split along its
+widest side (relative to the box's, and to its frequency). Above a frequency
+``W`` where ``|den Dc| > |num Nc|`` for every plant of the box, bounded from the
+coefficients' balls (``|e^(-j w tau)| = 1``), nothing needs to be excluded.
+
+:func:`stability_margin` brackets the margin, the smallest ``alpha`` whose box
+holds an unstable plant: the lower bound is the largest scaling certified; the
+upper bound is a plant found unstable by the exact verdict
+(:func:`aodi.analysis.closed_loop_stability`) and moved along the segment from the
+nominal plant to where it turns unstable (a mode on the axis, or through
+infinity). Points only guide the search for the upper bound; the lower bound
+comes from the balls alone.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..analysis import closed_loop_stability
+from ..errors import AodiError, ConfigError
+from .family import Family
+
+__all__ = ["RobustMargin", "stability_margin"]
+
+#: Sub-boxes (each with its frequency interval) evaluated for one scaling, at most.
+MAX_BOXES = 200_000
+#: A sub-box narrower than this (relative to the box's sides and its frequency) that
+#: still holds 0 is where the search for a destabilising plant looks.
+MIN_WIDTH = 1e-9
+#: The frequency axis starts in this many geometric pieces from W * 1e-8 up to W.
+INITIAL_PIECES = 32
+#: Scalings are tried up to this one (a margin beyond it is reported as ``>= MAX_ALPHA``).
+MAX_ALPHA = 1e3
+
+
+@dataclass(frozen=True, kw_only=True)
+class RobustMargin:
+    """A certified bracket on the robust stability margin of a family.
+
+    Attributes
+    ----------
+    lower : float
+        Every plant of the box scaled by ``lower`` gives a stable loop (certified).
+    upper : float
+        The box scaled by ``upper`` holds the plant :attr:`worst`, at which the loop
+        has a mode on the imaginary axis (or one through infinity); ``inf`` where no
+        unstable plant was found up to :data:`MAX_ALPHA`.
+    omega : float or None
+        The critical frequency: where that mode crosses the axis (``inf`` through
+        infinity; None without :attr:`worst`).
+    worst : dict of str to float or None
+        The destabilising plant's parameters.
+    certified : bool
+        ``upper - lower <= rtol * upper`` (or no unstable plant up to MAX_ALPHA).
+    robustly_stable : bool
+        ``lower > 1``: every plant of the box as given is stable, with room to spare.
+    reason : str
+        How the bracket was found, or why it is wider than asked.
+    rtol : float
+        The relative width asked for.
+    boxes : int
+        Sub-boxes evaluated in all.
+    """
+
+    lower: float
+    upper: float
+    omega: float | None
+    worst: dict[str, float] | None
+    certified: bool
+    robustly_stable: bool = field(init=False)
+    reason: str
+    rtol: float
+    boxes: int
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "robustly_stable", self.lower > 1.0)
+
+
+#: A sub-box: each parameter's (low, high).
+Ranges = dict[str, tuple[float, float]]
+
+
+@dataclass
+class _Outcome:
+    certified: bool
+    candidate: dict[str, float] | None
+    boxes: int
+    why: str = ""
+
+
+def _balls(ranges: Mapping[str, tuple[float, float]]) -> dict[str, Any]:
+    from flint import arb
+
+    return {n: arb(0.5 * (lo + hi), 0.5 * (hi - lo)) for n, (lo, hi) in ranges.items()}
+
+
+def _mid(ranges: Mapping[str, tuple[float, float]]) -> dict[str, float]:
+    return {n: 0.5 * (lo + hi) for n, (lo, hi) in ranges.items()}
+
+
+def _halves(ranges: Ranges, name: str) -> list[Ranges]:
+    lo, hi = ranges[name]
+    m = 0.5 * (lo + hi)
+    return [{**ranges, name: (lo, m)}, {**ranges, name: (m, hi)}]
+
+
+def _widest(ranges: Ranges, scale: Mapping[str, float]) -> tuple[str, float]:
+    name = max(ranges, key=lambda n: (ranges[n][1] - ranges[n][0]) / scale[n])
+    return name, (ranges[name][1] - ranges[name][0]) / scale[name]
+
+
+def _leading(family: Family, p: Mapping[str, Any]) -> Any:
+    """The leading coefficient of ``den(p) Dc`` (a ball for balls *p*, a float for floats)."""
+    from flint import arb
+
+    lead = family.den(p)[0] * family.parts[1][0]
+    return lead if isinstance(lead, float | int) and not _has_ball(p) else arb(lead)
+
+
+def _has_ball(p: Mapping[str, Any]) -> bool:
+    return any(not isinstance(v, float | int) for v in p.values())
+
+
+def _lead_boxes(
+    family: Family, ranges: Ranges, scale: Mapping[str, float]
+) -> tuple[list[Ranges], _Outcome]:
+    """Sub-boxes covering *ranges* on each of which the leading coefficient keeps away from 0."""
+    done, todo, boxes = [], [ranges], 0
+    while todo:
+        r = todo.pop()
+        boxes += 1
+        if not _leading(family, _balls(r)).contains(0):
+            done.append(r)
+            continue
+        name, width = _widest(r, scale)
+        if width < MIN_WIDTH or boxes > MAX_BOXES:
+            return done, _Outcome(False, _mid(r), boxes, "a mode through infinity (the "
+                                  "leading coefficient of den(p) Dc vanishes)")  # fmt: skip
+        todo += _halves(r, name)
+    return done, _Outcome(True, None, boxes)
+
+
+def _top(family: Family, ranges: Mapping[str, tuple[float, float]]) -> float:
+    """``W`` with ``|den Dc (j w)| > |num Nc (j w)|`` for ``w >= W`` and every plant of *ranges*:
+    ``|a_n| w > sum_{k<n} (|a_k| + |b_k|)`` for ``w >= 1`` suffices (coefficient balls)."""
+    from flint import arb, arb_poly
+
+    p = _balls(ranges)
+    nc, dc = family.parts
+    a = arb_poly(list(reversed(family.den(p)))) * arb_poly(list(reversed(dc)))
+    b = arb_poly(list(reversed(family.num(p)))) * arb_poly(list(reversed(nc)))
+    ca, cb = a.coeffs(), b.coeffs()
+    n = len(ca) - 1
+    if len(cb) > n:
+        raise ConfigError("num(p) Nc can reach the degree of den(p) Dc in the box: the loop is "
+                          "not strictly proper there (a neutral family), which aodi.robust does "
+                          "not certify")  # fmt: skip
+    rest = arb(0)
+    for k in range(n):
+        rest += abs(ca[k]) + (abs(cb[k]) if k < len(cb) else 0)  # |b_k| = 0 from deg B on
+    lead = abs(ca[n]).lower()
+    return max(1.0, float((rest / lead).upper()) * (1 + 1e-12))
+
+
+def _certify(family: Family, alpha: float) -> _Outcome:
+    """Whether every plant of the box scaled by *alpha* keeps the loop's modes off the axis."""
+    from flint import acb, arb
+
+    ranges = family.box.scaled(alpha)
+    scale = {n: max(hi - lo, 1e-300) for n, (lo, hi) in family.box.scaled(1.0).items()}
+    tau = None if family.delay is None else arb(family.delay(_balls(ranges)))
+    if tau is not None and float(tau.lower()) < -1e-8 * max(float(tau.upper()), 1e-300):
+        raise ConfigError(f"the plant's delay can be negative in the box scaled by {alpha:g}; "
+                          "narrow the delay's range")  # fmt: skip
+    pieces, out = _lead_boxes(family, ranges, scale)
+    if not out.certified:
+        return out
+    boxes = out.boxes
+    todo = []
+    for r in pieces:
+        top = _top(family, r)
+        steps = range(INITIAL_PIECES + 1)
+        edges = [0.0, *(top * 10.0 ** (-8 + 8 * i / INITIAL_PIECES) for i in steps)]
+        todo += [(r, lo, hi) for lo, hi in itertools.pairwise(edges)]
+    while todo:
+        r, w_lo, w_hi = todo.pop()
+        boxes += 1
+        s = acb(0, arb(0.5 * (w_lo + w_hi), 0.5 * (w_hi - w_lo)))
+        if not family.enclose(_balls(r), s).contains(0):
+            continue
+        name, width = _widest(r, scale)
+        w_width = (w_hi - w_lo) / max(w_hi, 1e-300)
+        if max(width, w_width) < MIN_WIDTH:
+            return _Outcome(False, _mid(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
+        if boxes > MAX_BOXES:
+            return _Outcome(False, _mid(r), boxes, f"more than {MAX_BOXES} sub-boxes")
+        if w_width >= width:
+            w_m = 0.5 * (w_lo + w_hi)
+            todo += [(r, w_lo, w_m), (r, w_m, w_hi)]
+        else:
+            todo += [(h, w_lo, w_hi) for h in _halves(r, name)]
+    return _Outcome(True, None, boxes)
+
+
+def _stable(family: Family, p: Mapping[str, float]) -> bool:
+    try:
+        return bool(closed_loop_stability(family.loop(p)).stable)
+    except AodiError:
+        return False  # a plant the verdict cannot take (a vanishing leading coefficient)
+
+
+def _crossing(family: Family, q: Mapping[str, float]) -> dict[str, float]:
+    """The point of the segment from the nominal plant to the unstable *q* where the loop
+    turns unstable (bisection on the exact verdict, to 1e-12 of the segment)."""
+    nom = family.box.nominal
+    lo, hi = 0.0, 1.0
+    while hi - lo > 1e-12:
+        t = 0.5 * (lo + hi)
+        if _stable(family, {n: nom[n] + t * (q[n] - nom[n]) for n in nom}):
+            lo = t
+        else:
+            hi = t
+    return {n: nom[n] + hi * (q[n] - nom[n]) for n in nom}
+
+
+def _destabilising(
+    family: Family, alpha: float, candidate: dict[str, float] | None
+) -> dict[str, float] | None:
+    """An unstable plant of the box scaled by *alpha*, moved to where it turns unstable: the
+    candidate the exclusion stopped at, pushed to the box's boundary, and the vertices."""
+    box, nom = family.box, family.box.nominal
+    ranges = box.scaled(alpha)
+    points = []
+    if candidate is not None:
+        d = box.distance(candidate)
+        points.append(candidate)
+        if 0 < d < math.inf:
+            points.append({n: nom[n] + (candidate[n] - nom[n]) * alpha / d for n in nom})
+    points += [dict(zip(ranges, v, strict=True))
+               for v in itertools.islice(itertools.product(*ranges.values()), 256)]
+    found = [_crossing(family, q) for q in points if not _stable(family, q)]
+    return min(found, key=box.distance) if found else None
+
+
+def _omega(family: Family, p: Mapping[str, float]) -> float:
+    """Where the loop at the boundary point *p* has its mode on the axis (inf: through
+    infinity, where the leading coefficient vanishes): the rightmost mode of the plant a
+    millionth of the way further from the nominal one, clear of the axis."""
+    lead = abs(float(_leading(family, p)))
+    scale = max(abs(float(c)) for c in family.den(p))
+    if lead <= 1e-9 * scale:
+        return math.inf
+    nom = family.box.nominal
+    beyond = {n: p[n] + 1e-6 * (p[n] - nom[n]) for n in nom}
+    v = closed_loop_stability(family.loop(beyond))
+    return abs(v.rightmost.imag) if v.rightmost is not None else math.inf
+
+
+def _delay_cap(family: Family) -> float:
+    """The largest scaling (up to MAX_ALPHA) whose box keeps the delay non-negative."""
+    def fine(alpha: float) -> bool:
+        if family.delay is None:
+            return True
+        from flint import arb
+
+        tau = arb(family.delay(_balls(family.box.scaled(alpha))))
+        return float(tau.lower()) >= -1e-8 * max(float(tau.upper()), 1e-300)
+
+    if fine(MAX_ALPHA):
+        return MAX_ALPHA
+    lo, hi = 0.0, MAX_ALPHA
+    while hi - lo > 1e-12 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fine(mid) else (lo, mid)
+    return lo
+
+
+def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
+    """The robust stability margin of *family*, certified to a relative width *rtol*.
+
+    See the module docstring for the method.
+
+    Parameters
+    ----------
+    family : Family
+        The controller and the plants of the box.
+    rtol : float, optional
+        The relative width of the bracket asked for.
+
+    Returns
+    -------
+    RobustMargin
+        The bracket ``lower <= margin <= upper``, the critical frequency and plant.
+
+    Raises
+    ------
+    ConfigError
+        If *rtol* is not in (0, 1), or the delay can be negative in a box searched.
+    """
+    if not 0 < rtol < 1:
+        raise ConfigError(f"rtol must be in (0, 1), got {rtol!r}")
+    nom = family.box.nominal
+    if not _stable(family, nom):
+        return RobustMargin(lower=0.0, upper=0.0, omega=None, worst=dict(nom), certified=True,
+                            reason="the nominal loop is unstable: the margin is 0", rtol=rtol,
+                            boxes=0)  # fmt: skip
+    lower, upper, worst, boxes, why, capped = 0.0, math.inf, None, 0, "", False
+    cap = _delay_cap(family)
+    alpha = min(1.0, cap)
+    while alpha <= cap:  # the first scaling that fails, doubling from 1
+        out = _certify(family, alpha)
+        boxes += out.boxes
+        if out.certified:
+            lower = alpha
+            if alpha == cap:
+                why = ("the scalings stop where the delay's range reaches 0" if cap < MAX_ALPHA
+                       else f"the scalings stop at {MAX_ALPHA:g}")  # fmt: skip
+                capped = True
+                break
+            alpha = min(2.0 * alpha, cap)
+            continue
+        worst = _destabilising(family, alpha, out.candidate)
+        why = f"not certified at {alpha:g} ({out.why}) and no unstable plant found there"
+        break
+    if worst is not None:
+        upper = family.box.distance(worst)
+    while worst is not None and upper - lower > rtol * upper:
+        mid = 0.5 * (lower + upper)
+        out = _certify(family, mid)
+        boxes += out.boxes
+        if out.certified:
+            lower = mid
+            continue
+        point = _destabilising(family, mid, out.candidate)
+        if point is None or family.box.distance(point) >= upper:
+            why = f"stopped at {mid:.6g}: not certified ({out.why}) and no unstable plant found"
+            break
+        worst, upper = point, family.box.distance(point)
+    certified = capped if worst is None else upper - lower <= rtol * upper
+    if worst is None:
+        reason = f"certified stable on every box scaled up to {lower:g}; {why}"
+    else:
+        reason = (f"certified stable up to {lower:.6g}; unstable from {upper:.6g} (the exact "
+                  "verdict, on the segment from the nominal plant)"
+                  + ("" if certified else f"; {why}"))  # fmt: skip
+    return RobustMargin(lower=lower, upper=upper,
+                        omega=None if worst is None else _omega(family, worst), worst=worst,
+                        certified=certified, reason=reason, rtol=rtol, boxes=boxes)  # fmt: skip

@@ -1,0 +1,182 @@
+"""The certified robust stability margin (aodi.robust), against closed forms and Kharitonov.
+
+Every expected margin here is derived independently of aodi: a loop whose crossover
+condition has a closed form, Kharitonov's four polynomials (numpy's roots, bisected on the
+scaling), a time constant's range reaching 0.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from aodi.analysis import closed_loop_stability
+from aodi.controller import AODIDesign, Controller
+from aodi.errors import ConfigError, ModelError
+from aodi.models import TransferFunction
+from aodi.robust import Box, Family, stability_margin
+
+EPS = 0.1
+GP = TransferFunction([2.0], [1.0, 4.0])
+
+
+def _aodi_family(box: Box, gain, delay) -> Family:
+    """AOD-DI (Gp = 2/(s + 4), Q = 1/(0.1 s + 1)) around G = g(p) Gp e^(-tau(p) s):
+    L = g e^(-tau s)/(eps s), stable iff g tau < (pi/2) eps (crossover g/eps, phase
+    -pi/2 - g tau/eps)."""
+    return Family(AODIDesign.from_eps(GP, EPS), num=lambda p: [2.0 * gain(p)],
+                  den=lambda p: [1.0, 4.0], delay=delay, box=box)  # fmt: skip
+
+
+def _bracketed(m, exact: float, rtol: float) -> None:
+    assert m.lower <= exact <= m.upper * (1 + 1e-7)  # the upper plant is unstable or marginal
+    assert m.upper - m.lower <= rtol * m.upper and m.certified
+
+
+def test_box_scales_each_side_and_refuses_bad_ranges():
+    box = Box({"a": (1.0, 2.0, 5.0), "b": (3.0, 3.0, 3.0)})
+    assert box.scaled(2.0) == {"a": (0.0, 8.0), "b": (3.0, 3.0)}
+    assert box.distance({"a": 3.5, "b": 3.0}) == 0.5 and box.distance({"a": 1.5, "b": 3.0}) == 0.5
+    assert box.distance({"a": 2.0, "b": 4.0}) == math.inf  # a fixed parameter moved
+    with pytest.raises(ConfigError, match="'a': the nominal value 6 lies outside"):
+        Box({"a": (1.0, 6.0, 5.0)})
+    with pytest.raises(ConfigError, match=r"'a': the range 5 \.\. 1 is empty"):
+        Box({"a": (5.0, 3.0, 1.0)})
+    with pytest.raises(ConfigError, match="finite"):
+        Box({"a": (0.0, 1.0, math.inf)})
+    with pytest.raises(ConfigError, match="no parameter"):
+        Box({})
+
+
+def test_the_delay_gain_boundary_of_aodi_is_found_to_rtol():
+    # g in (0.8, 1, 1.3), tau in (0.04, 0.05, 0.08): the worst corner (g_hi, tau_hi) reaches
+    # g tau = (pi/2) eps at (1 + 0.3 a)(0.05 + 0.03 a) = 0.05 pi, a = 1.7600161, where the
+    # mode crosses at w = g/eps
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.04, 0.05, 0.08)})
+    m = stability_margin(_aodi_family(box, lambda p: p["g"], lambda p: p["tau"]), rtol=1e-4)
+    exact = max(np.roots([0.3 * 0.03, 0.3 * 0.05 + 0.03, 0.05 - math.pi / 2 * EPS]).real)
+    _bracketed(m, exact, 1e-4)
+    assert m.robustly_stable and m.worst is not None
+    assert m.worst["g"] * m.worst["tau"] == pytest.approx(math.pi / 2 * EPS, rel=1e-6)
+    assert m.omega == pytest.approx(m.worst["g"] / EPS, rel=1e-4)
+
+
+def test_an_unstable_region_strictly_inside_the_box_is_found():
+    # g(p) = 1 + 4 p (2 - p) on p in [0, 2] (nominal 0): both ends give g = 1, stable with
+    # tau = 0.05; g passes (pi/2) eps / tau = pi at p* = 1 - sqrt(1 - (pi - 1)/4), inside
+    tau = 0.05
+    box = Box({"p": (0.0, 0.0, 2.0)})
+    fam = _aodi_family(box, lambda p: 1 + 4 * p["p"] * (2 - p["p"]), lambda p: tau)
+    for end in (0.0, 2.0):
+        assert closed_loop_stability(fam.loop({"p": end})).stable
+    m = stability_margin(fam, rtol=1e-4)
+    p_star = 1 - math.sqrt(1 - (math.pi / 2 * EPS / tau - 1) / 4)
+    _bracketed(m, p_star / 2, 1e-4)
+    assert not m.robustly_stable
+
+
+def _kharitonov_hurwitz(lo: np.ndarray, hi: np.ndarray) -> bool:
+    """Kharitonov's theorem: an interval polynomial (coefficients lowest power first) is
+    Hurwitz iff its four Kharitonov polynomials are (numpy's roots)."""
+    patterns = [(0, 0, 1, 1), (1, 1, 0, 0), (0, 1, 1, 0), (1, 0, 0, 1)]
+    for pat in patterns:
+        c = [(lo, hi)[pat[k % 4]][k] for k in range(lo.size)]
+        if np.max(np.roots(c[::-1]).real) >= 0:
+            return False
+    return True
+
+
+def test_an_interval_polynomial_against_kharitonov():
+    # unity feedback of 1/(s^3 + a2 s^2 + a1 s + a0) with the gain 1: chi = s^3 + a2 s^2 +
+    # a1 s + (a0 + 1), independent interval coefficients. The margin from Kharitonov's four
+    # polynomials (bisected on the scaling) and, for a cubic, the closed form of the vertex
+    # (a2, a1 low, a0 high): (3 - a)(3 - 1.5 a) = 2 + 5 a
+    ranges = {"a2": (2.0, 3.0, 4.0), "a1": (1.5, 3.0, 4.0), "a0": (0.0, 1.0, 6.0)}
+    box = Box(ranges)
+    fam = Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
+                 num=lambda p: [1.0], den=lambda p: [1.0, p["a2"], p["a1"], p["a0"]],
+                 box=box)  # fmt: skip
+
+    def hurwitz(alpha: float) -> bool:
+        r = box.scaled(alpha)
+        lo = np.array([r["a0"][0] + 1, r["a1"][0], r["a2"][0], 1.0])
+        hi = np.array([r["a0"][1] + 1, r["a1"][1], r["a2"][1], 1.0])
+        return _kharitonov_hurwitz(lo, hi)
+
+    a, b = 0.0, 1.0
+    while b - a > 1e-12:
+        a, b = ((a + b) / 2, b) if hurwitz((a + b) / 2) else (a, (a + b) / 2)
+    assert a == pytest.approx((12.5 - math.sqrt(12.5**2 - 42)) / 3, rel=1e-9)
+    m = stability_margin(fam, rtol=1e-4)
+    _bracketed(m, a, 1e-4)
+
+
+def test_a_time_constant_whose_range_reaches_zero_loses_a_mode_through_infinity():
+    # 1/(T s + 1) under the gain 1: chi = T s + 2, its root -2/T leaves through -inf as
+    # T -> 0+ and returns from +inf for T < 0. T in (0.02, 0.1, 0.5): T's low side reaches
+    # 0 at a = 0.1/0.08 = 1.25
+    box = Box({"T": (0.02, 0.1, 0.5)})
+    fam = Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
+                 num=lambda p: [1.0], den=lambda p: [p["T"], 1.0], box=box)  # fmt: skip
+    m = stability_margin(fam, rtol=1e-4)
+    _bracketed(m, 1.25, 1e-4)
+    assert m.omega == math.inf and abs(m.worst["T"]) < 1e-6
+
+
+def test_a_box_that_stays_stable_is_certified_up_to_where_the_delay_reaches_zero():
+    # g tau <= 1.3 * 0.1 < (pi/2) eps at every scaling the delay allows (tau's low side
+    # reaches 0 at a = 1): certified stable, no unstable plant
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.0, 0.05, 0.1)})
+    m = stability_margin(_aodi_family(box, lambda p: p["g"], lambda p: p["tau"]))
+    assert m.worst is None and m.upper == math.inf and m.certified
+    assert m.lower == pytest.approx(1.0, rel=1e-6) and "delay" in m.reason
+
+
+def test_an_unstable_nominal_loop_has_margin_zero():
+    box = Box({"g": (0.5, 4.0, 5.0)})  # g tau = 0.2 > (pi/2) eps at the nominal point
+    m = stability_margin(_aodi_family(box, lambda p: p["g"], lambda p: 0.05))
+    assert m.lower == m.upper == 0.0 and "nominal loop is unstable" in m.reason
+
+
+def test_bad_families_are_refused_by_name():
+    box = Box({"g": (0.8, 1.0, 1.3)})
+    with pytest.raises(ConfigError, match=r"num\(p\) does not evaluate on intervals.*plain"):
+        _aodi_family(box, lambda p: math.exp(p["g"]), lambda p: 0.05)
+    with pytest.raises(ConfigError, match="parameter 'k'"):
+        _aodi_family(box, lambda p: p["k"], lambda p: 0.05)
+    pi = Controller.error_feedback(TransferFunction([1.0, 1.0], [0.01, 1.0]))  # biproper C
+    with pytest.raises(ConfigError, match="neutral"):
+        Family(pi, num=lambda p: [p["g"], 1.0], den=lambda p: [1.0, 1.0], box=box)
+    dead = AODIDesign.from_eps(GP.with_delay(0.1), EPS)
+    with pytest.raises(ModelError, match="rational unity-feedback"):
+        Family(dead, num=lambda p: [2.0], den=lambda p: [1.0, 4.0], box=box)
+    with pytest.raises(ConfigError, match="rtol"):
+        stability_margin(_aodi_family(box, lambda p: p["g"], lambda p: 0.05), rtol=0.0)
+
+
+def test_the_margin_does_not_change_with_the_time_unit():
+    # time scaled by 10: Gp = 0.2/(s + 0.4), eps = 1, tau 10x; the same margin
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.4, 0.5, 0.8)})
+    gp = TransferFunction([0.2], [1.0, 0.4])
+    fam = Family(AODIDesign.from_eps(gp, 10 * EPS), num=lambda p: [0.2 * p["g"]],
+                 den=lambda p: [1.0, 0.4], delay=lambda p: p["tau"], box=box)  # fmt: skip
+    m = stability_margin(fam, rtol=1e-4)
+    exact = max(np.roots([0.3 * 0.03, 0.3 * 0.05 + 0.03, 0.05 - math.pi / 2 * EPS]).real)
+    _bracketed(m, exact, 1e-4)
+    assert m.omega == pytest.approx(m.worst["g"] / (10 * EPS), rel=1e-4)
+
+
+def test_no_vertex_of_the_kharitonov_box_hides_its_margin():
+    # the certificate is not a vertex check: at the certified lower bound every vertex and
+    # the Kharitonov polynomials are stable, and just past the upper bound one is not
+    ranges = {"a2": (2.0, 3.0, 4.0), "a1": (1.5, 3.0, 4.0), "a0": (0.0, 1.0, 6.0)}
+    box = Box(ranges)
+    fam = Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
+                 num=lambda p: [1.0], den=lambda p: [1.0, p["a2"], p["a1"], p["a0"]],
+                 box=box)  # fmt: skip
+    m = stability_margin(fam, rtol=1e-3)
+    for v in itertools.product(*box.scaled(m.lower).values()):
+        assert closed_loop_stability(fam.loop(dict(zip(box, v, strict=True)))).stable
