@@ -89,16 +89,21 @@ def _kharitonov_hurwitz(lo: np.ndarray, hi: np.ndarray) -> bool:
     return True
 
 
+def _kharitonov_family() -> Family:
+    """1/(s^3 + a2 s^2 + a1 s + a0) under the gain 1, a2, a1, a0 independent intervals."""
+    box = Box({"a2": (2.0, 3.0, 4.0), "a1": (1.5, 3.0, 4.0), "a0": (0.0, 1.0, 6.0)})
+    return Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
+                  num=lambda p: [1.0], den=lambda p: [1.0, p["a2"], p["a1"], p["a0"]],
+                  box=box)  # fmt: skip
+
+
 def test_an_interval_polynomial_against_kharitonov():
     # unity feedback of 1/(s^3 + a2 s^2 + a1 s + a0) with the gain 1: chi = s^3 + a2 s^2 +
     # a1 s + (a0 + 1), independent interval coefficients. The margin from Kharitonov's four
     # polynomials (bisected on the scaling) and, for a cubic, the closed form of the vertex
     # (a2, a1 low, a0 high): (3 - a)(3 - 1.5 a) = 2 + 5 a
-    ranges = {"a2": (2.0, 3.0, 4.0), "a1": (1.5, 3.0, 4.0), "a0": (0.0, 1.0, 6.0)}
-    box = Box(ranges)
-    fam = Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
-                 num=lambda p: [1.0], den=lambda p: [1.0, p["a2"], p["a1"], p["a0"]],
-                 box=box)  # fmt: skip
+    fam = _kharitonov_family()
+    box = fam.box
 
     def hurwitz(alpha: float) -> bool:
         r = box.scaled(alpha)
@@ -172,11 +177,8 @@ def test_the_margin_does_not_change_with_the_time_unit():
 def test_no_vertex_of_the_kharitonov_box_hides_its_margin():
     # the certificate is not a vertex check: at the certified lower bound every vertex and
     # the Kharitonov polynomials are stable, and just past the upper bound one is not
-    ranges = {"a2": (2.0, 3.0, 4.0), "a1": (1.5, 3.0, 4.0), "a0": (0.0, 1.0, 6.0)}
-    box = Box(ranges)
-    fam = Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
-                 num=lambda p: [1.0], den=lambda p: [1.0, p["a2"], p["a1"], p["a0"]],
-                 box=box)  # fmt: skip
+    fam = _kharitonov_family()
+    box = fam.box
     m = stability_margin(fam, rtol=1e-3)
     for v in itertools.product(*box.scaled(m.lower).values()):
         assert closed_loop_stability(fam.loop(dict(zip(box, v, strict=True)))).stable
