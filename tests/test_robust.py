@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -182,3 +183,69 @@ def test_no_vertex_of_the_kharitonov_box_hides_its_margin():
     m = stability_margin(fam, rtol=1e-3)
     for v in itertools.product(*box.scaled(m.lower).values()):
         assert closed_loop_stability(fam.loop(dict(zip(box, v, strict=True)))).stable
+
+
+# -- families from campaign files, and aodi robust ------------------------------------------------
+
+ROOT = Path(__file__).resolve().parents[1]
+ROHRS = ROOT / "examples" / "rohrs_campaign.toml"
+
+
+def test_a_campaign_family_is_the_campaigns_own_plants():
+    # the plain-arithmetic plant against the campaign's own construction (campaign.spec),
+    # at the nominal point and at seeded points of the box
+    from aodi.campaign import load_campaign
+
+    spec = load_campaign(ROHRS)
+    fam = Family.from_campaign(ROHRS)
+    assert fam.box.ranges["pole_re"] == (-20.0, -15.0, -10.0)
+    assert fam.box.ranges["delay"] == (0.0, 0.0, 0.08)
+    w = np.logspace(-2, 3, 11)
+    rng = np.random.default_rng(7)
+    points = [fam.box.nominal] + [
+        {n: rng.uniform(lo, hi) for n, (lo, _, hi) in fam.box.ranges.items()} for _ in range(10)
+    ]
+    for p in points:
+        ours, theirs = fam.plant(p).freqresp(w), spec.plant(p).freqresp(w)
+        assert np.allclose(ours, theirs, rtol=1e-12, atol=0)
+
+
+def test_rohrs_campaign_unstable_samples_lie_outside_the_certified_box():
+    # the margin of the shipped campaign is below 1 (its samples include unstable plants);
+    # every unstable sample of the campaign lies outside the box scaled by the lower bound,
+    # and the destabilising plant sits on the bracket's upper end
+    from aodi.campaign import load_campaign
+    from aodi.campaign.evaluate import evaluate_chunk
+
+    fam = Family.from_campaign(ROHRS)
+    m = stability_margin(fam, rtol=1e-3)
+    assert m.certified and not m.robustly_stable and 0 < m.lower <= m.upper < 1
+    assert fam.box.distance(m.worst) == pytest.approx(m.upper, rel=1e-12)
+    rows = evaluate_chunk(load_campaign(ROHRS), range(60))
+    unstable = [r for r in rows if r.stable is False]
+    assert unstable  # the box does hold unstable plants
+    assert all(fam.box.distance(r.parameters) > m.lower for r in unstable)
+
+
+def test_the_robust_command_writes_a_document_and_refuses_what_it_cannot_certify(tmp_path, capsys):
+    from aodi.cli import main
+    from documents import assert_round_trip
+
+    out = tmp_path / "r.json"
+    assert main(["robust", str(ROHRS), "--rtol", "1e-2", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "robust stability margin in [" in text and "destabilising plant" in text
+    doc = assert_round_trip(out.read_text(), "robust")
+    assert doc.margin.upper - doc.margin.lower <= 1e-2 * doc.margin.upper
+    # a plant factory (the two carts) and a normal distribution: one line, exit 2
+    assert main(["robust", str(ROOT / "examples" / "two_cart_campaign.toml"), "-o",
+                 str(tmp_path / "x.json")]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "factory" in err
+    normal = tmp_path / "normal.toml"
+    normal.write_text(ROHRS.read_text().replace("[uncertain.gain]\nuniform = [229.0, 687.0]",
+                                                "[uncertain.gain]\nnormal = {mean = 458.0, "
+                                                "std = 50.0}"))  # fmt: skip
+    assert main(["robust", str(normal), "-o", str(tmp_path / "y.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unbounded support" in err

@@ -353,6 +353,29 @@ def _run_campaign(args: argparse.Namespace) -> int:
     return _emit(args, s, lines)  # fmt: skip
 
 
+def _robust_arguments(p: argparse.ArgumentParser) -> None:
+    _file_arguments(p, "campaign", ".robust.json")
+    p.add_argument("--rtol", type=_positive, default=1e-4,
+                   help="relative width of the margin's bracket (default 1e-4)")  # fmt: skip
+
+
+def _run_robust(args: argparse.Namespace) -> int:
+    from .report.schema import RobustDocument
+    from .report.serialize import write_json
+    from .report.text import robust_lines
+    from .robust import Family, stability_margin
+
+    if not args.rtol < 1:
+        raise ConfigError(f"--rtol must be below 1, got {args.rtol:g}")
+    family = Family.from_campaign(args.config)
+    margin = stability_margin(family, rtol=args.rtol)
+    document = RobustDocument(config=str(args.config), parameters=dict(family.box.ranges),
+                              margin=margin)  # fmt: skip
+    output = args.output or args.config.with_suffix(".robust.json")
+    write_json(output, document)
+    return _emit(args, document, [*robust_lines(document), f"wrote {output}"])
+
+
 def _compare_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("example", help=f"{', '.join(example_names())}, batch (the Åström-Hägglund "
                    "test batch against SIMC), or an analysis TOML file")  # fmt: skip
@@ -457,6 +480,14 @@ COMMANDS: tuple[Command, ...] = (
             "--scheduler.",
             arguments=_campaign_arguments, run=_run_campaign,
             epilog="aodi.campaign.spec:__doc__"),
+    Command(name="robust",
+            help="certify a campaign's uncertainty box: the robust stability margin, bracketed",
+            description="Bracket the robust stability margin of the design in FILE over its "
+            "[uncertain.*] box (the smallest scaling of the box that holds an unstable plant; "
+            "above 1, every plant of the box is stable): the lower bound certified by interval "
+            "arithmetic, the upper bound by a plant the exact verdict finds unstable, with the "
+            "critical frequency and that plant. Writes the result as JSON.",
+            arguments=_robust_arguments, run=_run_robust, epilog="aodi.campaign.spec:__doc__"),
     Command(name="compare", help="AOD-DI beside baseline controllers on the same scenarios",
             description="Run AOD-DI and the baselines on the example's scenarios and write "
             "report.md, report.html, comparison.json and the figures into OUT: rohrs (AOD-DI, "

@@ -65,6 +65,7 @@ __all__ = [
     "DocumentKind",
     "ExportDocument",
     "FMUDocument",
+    "RobustDocument",
     "TuneDocument",
     "decode",
     "field_types",
@@ -152,6 +153,25 @@ class FMUDocument:
     fmu: Any  # aodi.deploy.fmu.FMUExport
 
 
+@dataclass(frozen=True, kw_only=True)
+class RobustDocument:
+    """What ``aodi robust`` writes.
+
+    Attributes
+    ----------
+    config : str
+        The campaign file whose box was certified.
+    parameters : dict of str to (float, float, float)
+        The box: each parameter's ``(low, nominal, high)``.
+    margin : RobustMargin
+        The certified bracket on the robust stability margin.
+    """
+
+    config: str
+    parameters: dict[str, tuple[float, float, float]]
+    margin: Any  # aodi.robust.margin.RobustMargin
+
+
 # The result types of the fields typed Any above (imported when a schema is first needed, so that
 # importing this module stays light; the examples' types sit above this package and are named by
 # their module, never imported by it statically).
@@ -160,6 +180,7 @@ _FIELD_TYPES: dict[tuple[type, str], str] = {
     (TuneDocument, "result"): "aodi.tuning:TuneResult",
     (ExportDocument, "export"): "aodi.deploy.export:ExportResult",
     (FMUDocument, "fmu"): "aodi.deploy.fmu:FMUExport",
+    (RobustDocument, "margin"): "aodi.robust.margin:RobustMargin",
 }
 
 
@@ -218,6 +239,8 @@ KINDS: Mapping[str, DocumentKind] = types.MappingProxyType({k.name: k for k in (
           "aodi compare batch (OUT/comparison.json)"),
     _kind("reproduction", "1.0", "aodi.examples.claims:Reproduction",
           "aodi reproduce (OUT/NAME/metrics.json)"),
+    _kind("robust", "1.0", "aodi.report.schema:RobustDocument",
+          "aodi robust (CONFIG.robust.json)"),
 )})  # fmt: skip
 
 

@@ -7,8 +7,10 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,7 +19,17 @@ from ..deploy.export import ExportResult
 from ..deploy.fmu import FMUExport
 from ..summary import LoopSummary
 
-__all__ = ["export_lines", "fmu_lines", "number_text", "stability_word", "verdict_lines"]
+if TYPE_CHECKING:
+    from .schema import RobustDocument
+
+__all__ = [
+    "export_lines",
+    "fmu_lines",
+    "number_text",
+    "robust_lines",
+    "stability_word",
+    "verdict_lines",
+]
 
 
 def number_text(x: float | None, unit: str = "", digits: int = 4) -> str:
@@ -164,4 +176,32 @@ def fmu_lines(res: FMUExport) -> list[str]:
                      f"validate_fmu: {problems}; simulate_fmu over {v.steps} steps ({v.saturated} "
                      f"samples saturated, {v.held} NaN inputs held): {same}")  # fmt: skip
     lines.append(f"wrote {res.path}")
+    return lines
+
+
+def robust_lines(document: RobustDocument) -> list[str]:
+    """What ``aodi robust`` prints: the bracket, the verdict on the box, the worst plant.
+
+    Parameters
+    ----------
+    document : RobustDocument
+        The certified margin and its box.
+
+    Returns
+    -------
+    list of str
+        The lines.
+    """
+    m = document.margin
+    upper = "inf" if math.isinf(m.upper) else f"{m.upper:.6g}"
+    lines = [f"robust stability margin in [{m.lower:.6g}, {upper}] "
+             f"({'certified' if m.certified else 'not certified to rtol'}, rtol {m.rtol:g})",
+             ("every plant of the box is stable (margin > 1)" if m.robustly_stable
+              else "the box holds unstable plants (margin < 1)" if m.upper < 1
+              else "the box is at its limit (the margin brackets 1)"),
+             m.reason]
+    if m.worst is not None:
+        omega = "infinity" if m.omega is None or math.isinf(m.omega) else f"{m.omega:.6g} rad/s"
+        worst = ", ".join(f"{k} = {v:.6g}" for k, v in m.worst.items())
+        lines.append(f"destabilising plant: {worst} (a mode on the axis at {omega})")
     return lines

@@ -23,6 +23,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from ..controller import AODIDesign, Controller
@@ -123,6 +124,25 @@ class Family:
         if G.relative_degree + C.relative_degree < 1:
             raise ConfigError("the loop C G is not strictly proper at the nominal plant: a "
                               "neutral family, which aodi.robust does not certify")  # fmt: skip
+
+    @classmethod
+    def from_campaign(cls, path: str | Path) -> Family:
+        """The family of a campaign file (:func:`aodi.robust.campaign.family_from_campaign`).
+
+        Parameters
+        ----------
+        path : str or Path
+            The campaign file: its design, its plant as the nominal point and its
+            ``[uncertain.*]`` tables as the box.
+
+        Returns
+        -------
+        Family
+            The family.
+        """
+        from .campaign import family_from_campaign
+
+        return family_from_campaign(path)
 
     def _check_balls(self) -> None:
         """Refuse, by name, functions that do not evaluate faithfully on balls: each value
