@@ -249,3 +249,30 @@ def test_the_robust_command_writes_a_document_and_refuses_what_it_cannot_certify
     assert main(["robust", str(normal), "-o", str(tmp_path / "y.json")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "unbounded support" in err
+
+
+def test_the_worst_delay_margin_at_a_corner_against_its_closed_form():
+    # margin(g, tau) = (pi/2) eps / g - tau, smallest at g = 1.3, tau = 0.08
+    from aodi.robust import worst_delay_margin
+
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.02, 0.05, 0.08)})
+    m = worst_delay_margin(_aodi_family(box, lambda p: p["g"], lambda p: p["tau"]), rtol=1e-3)
+    exact = math.pi / 2 * EPS / 1.3 - 0.08
+    assert m.lower <= exact <= m.upper * (1 + 1e-9) and m.certified
+    assert m.upper - m.lower <= 1e-3 * m.upper and m.worst == {"g": 1.3, "tau": 0.08}
+
+
+def test_the_worst_delay_margin_inside_the_box_is_found():
+    # g(p) = 1 + 4 p (2 - p), tau = 0.01: the ends (g = 1) have margin 0.147 s, the middle
+    # (g = 5) only (pi/2) eps / 5 - 0.01 = 0.0214 s; no vertex shows it
+    from aodi.robust import worst_delay_margin
+
+    box = Box({"p": (0.0, 0.0, 2.0)})
+    fam = _aodi_family(box, lambda p: 1 + 4 * p["p"] * (2 - p["p"]), lambda p: 0.01)
+    m = worst_delay_margin(fam, rtol=1e-3)
+    exact = math.pi / 2 * EPS / 5 - 0.01
+    assert m.lower <= exact <= m.upper * (1 + 1e-6) and m.certified
+    assert m.worst["p"] == pytest.approx(1.0, abs=0.05)
+    with pytest.raises(ConfigError, match="not certified stable"):
+        worst_delay_margin(_aodi_family(Box({"g": (0.5, 1.0, 5.0)}), lambda p: p["g"],
+                                        lambda p: 0.05))  # fmt: skip

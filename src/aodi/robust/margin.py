@@ -33,7 +33,7 @@ from ..analysis import closed_loop_stability
 from ..errors import AodiError, ConfigError
 from .family import Family
 
-__all__ = ["RobustMargin", "stability_margin"]
+__all__ = ["Exclusion", "RobustMargin", "certify", "stability_margin", "stable"]
 
 #: Sub-boxes (each with its frequency interval) evaluated for one scaling, at most.
 MAX_BOXES = 200_000
@@ -93,8 +93,23 @@ class RobustMargin:
 Ranges = dict[str, tuple[float, float]]
 
 
-@dataclass
-class _Outcome:
+@dataclass(frozen=True)
+class Exclusion:
+    """What :func:`certify` found for one scaling of a family's box.
+
+    Attributes
+    ----------
+    certified : bool
+        No plant of the box has a mode on the axis or through infinity (certified).
+    candidate : dict of str to float or None
+        Where the exclusion stopped, if it did: a point near a plant whose loop has a mode
+        on (or within rounding of) the axis, or through infinity.
+    boxes : int
+        Sub-boxes evaluated.
+    why : str
+        Why it stopped (empty when certified).
+    """
+
     certified: bool
     candidate: dict[str, float] | None
     boxes: int
@@ -136,7 +151,7 @@ def _has_ball(p: Mapping[str, Any]) -> bool:
 
 def _lead_boxes(
     family: Family, ranges: Ranges, scale: Mapping[str, float]
-) -> tuple[list[Ranges], _Outcome]:
+) -> tuple[list[Ranges], Exclusion]:
     """Sub-boxes covering *ranges* on each of which the leading coefficient keeps away from 0."""
     done, todo, boxes = [], [ranges], 0
     while todo:
@@ -147,10 +162,10 @@ def _lead_boxes(
             continue
         name, width = _widest(r, scale)
         if width < MIN_WIDTH or boxes > MAX_BOXES:
-            return done, _Outcome(False, _mid(r), boxes, "a mode through infinity (the "
+            return done, Exclusion(False, _mid(r), boxes, "a mode through infinity (the "
                                   "leading coefficient of den(p) Dc vanishes)")  # fmt: skip
         todo += _halves(r, name)
-    return done, _Outcome(True, None, boxes)
+    return done, Exclusion(True, None, boxes)
 
 
 def _top(family: Family, ranges: Mapping[str, tuple[float, float]]) -> float:
@@ -175,8 +190,30 @@ def _top(family: Family, ranges: Mapping[str, tuple[float, float]]) -> float:
     return max(1.0, float((rest / lead).upper()) * (1 + 1e-12))
 
 
-def _certify(family: Family, alpha: float) -> _Outcome:
-    """Whether every plant of the box scaled by *alpha* keeps the loop's modes off the axis."""
+def certify(family: Family, alpha: float) -> Exclusion:
+    """Whether every plant of the box scaled by *alpha* keeps the loop's modes off the axis
+    and away from infinity (the zero exclusion of the module docstring).
+
+    Together with a stable nominal loop, a certified scaling proves every plant of that
+    box stable.
+
+    Parameters
+    ----------
+    family : Family
+        The controller and the plants.
+    alpha : float
+        The scaling of the box.
+
+    Returns
+    -------
+    Exclusion
+        Certified, or where and why the exclusion stopped.
+
+    Raises
+    ------
+    ConfigError
+        If the delay can be negative in the scaled box.
+    """
     from flint import acb, arb
 
     ranges = family.box.scaled(alpha)
@@ -204,18 +241,33 @@ def _certify(family: Family, alpha: float) -> _Outcome:
         name, width = _widest(r, scale)
         w_width = (w_hi - w_lo) / max(w_hi, 1e-300)
         if max(width, w_width) < MIN_WIDTH:
-            return _Outcome(False, _mid(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
+            return Exclusion(False, _mid(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
         if boxes > MAX_BOXES:
-            return _Outcome(False, _mid(r), boxes, f"more than {MAX_BOXES} sub-boxes")
+            return Exclusion(False, _mid(r), boxes, f"more than {MAX_BOXES} sub-boxes")
         if w_width >= width:
             w_m = 0.5 * (w_lo + w_hi)
             todo += [(r, w_lo, w_m), (r, w_m, w_hi)]
         else:
             todo += [(h, w_lo, w_hi) for h in _halves(r, name)]
-    return _Outcome(True, None, boxes)
+    return Exclusion(True, None, boxes)
 
 
-def _stable(family: Family, p: Mapping[str, float]) -> bool:
+def stable(family: Family, p: Mapping[str, float]) -> bool:
+    """The exact verdict on the loop at *p* (False too where it cannot be had: a plant whose
+    leading coefficient vanishes).
+
+    Parameters
+    ----------
+    family : Family
+        The controller and the plants.
+    p : mapping of str to float
+        The plant's parameters.
+
+    Returns
+    -------
+    bool
+        Whether the loop at *p* is stable (:func:`aodi.analysis.closed_loop_stability`).
+    """
     try:
         return bool(closed_loop_stability(family.loop(p)).stable)
     except AodiError:
@@ -229,7 +281,7 @@ def _crossing(family: Family, q: Mapping[str, float]) -> dict[str, float]:
     lo, hi = 0.0, 1.0
     while hi - lo > 1e-12:
         t = 0.5 * (lo + hi)
-        if _stable(family, {n: nom[n] + t * (q[n] - nom[n]) for n in nom}):
+        if stable(family, {n: nom[n] + t * (q[n] - nom[n]) for n in nom}):
             lo = t
         else:
             hi = t
@@ -251,7 +303,7 @@ def _destabilising(
             points.append({n: nom[n] + (candidate[n] - nom[n]) * alpha / d for n in nom})
     points += [dict(zip(ranges, v, strict=True))
                for v in itertools.islice(itertools.product(*ranges.values()), 256)]
-    found = [_crossing(family, q) for q in points if not _stable(family, q)]
+    found = [_crossing(family, q) for q in points if not stable(family, q)]
     return min(found, key=box.distance) if found else None
 
 
@@ -313,7 +365,7 @@ def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
     if not 0 < rtol < 1:
         raise ConfigError(f"rtol must be in (0, 1), got {rtol!r}")
     nom = family.box.nominal
-    if not _stable(family, nom):
+    if not stable(family, nom):
         return RobustMargin(lower=0.0, upper=0.0, omega=None, worst=dict(nom), certified=True,
                             reason="the nominal loop is unstable: the margin is 0", rtol=rtol,
                             boxes=0)  # fmt: skip
@@ -321,7 +373,7 @@ def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
     cap = _delay_cap(family)
     alpha = min(1.0, cap)
     while alpha <= cap:  # the first scaling that fails, doubling from 1
-        out = _certify(family, alpha)
+        out = certify(family, alpha)
         boxes += out.boxes
         if out.certified:
             lower = alpha
@@ -339,7 +391,7 @@ def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
         upper = family.box.distance(worst)
     while worst is not None and upper - lower > rtol * upper:
         mid = 0.5 * (lower + upper)
-        out = _certify(family, mid)
+        out = certify(family, mid)
         boxes += out.boxes
         if out.certified:
             lower = mid
