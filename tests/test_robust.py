@@ -276,3 +276,37 @@ def test_the_worst_delay_margin_inside_the_box_is_found():
     with pytest.raises(ConfigError, match="not certified stable"):
         worst_delay_margin(_aodi_family(Box({"g": (0.5, 1.0, 5.0)}), lambda p: p["g"],
                                         lambda p: 0.05))  # fmt: skip
+
+
+@pytest.mark.parametrize(("output", "closed_form"), [
+    ("e", lambda g, tau, w: EPS * w / np.abs(1j * EPS * w + g * np.exp(-1j * w * tau))),
+    ("y", lambda g, tau, w: g / np.abs(1j * EPS * w + g * np.exp(-1j * w * tau))),
+])  # fmt: skip
+def test_the_worst_gain_brackets_the_peak_of_its_closed_form(output, closed_form):
+    # S = eps s / (eps s + g e^(-tau s)) and T = g e^(-tau s) / (...) for L = g e^(-tau s)/(eps
+    # s): their peak over a dense grid of (g, tau, w) is a lower estimate of the true peak,
+    # which the certified upper bound must hold; the value found is within rtol of it
+    from aodi.robust import worst_gain
+
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.02, 0.05, 0.08)})
+    m = worst_gain(_aodi_family(box, lambda p: p["g"], lambda p: p["tau"]), output, "r",
+                   rtol=1e-3)  # fmt: skip
+    g, tau, w = np.meshgrid(np.linspace(0.8, 1.3, 26), np.linspace(0.02, 0.08, 31),
+                            np.logspace(-1, 3, 4001), indexing="ij")  # fmt: skip
+    grid = float(np.max(closed_form(g, tau, w)))
+    assert grid <= m.upper and m.upper <= (1 + 1e-3) * m.lower and m.certified
+    assert m.lower == pytest.approx(grid, rel=1e-3)
+    p = m.worst
+    assert closed_form(p["g"], p["tau"], m.omega) == pytest.approx(m.lower, rel=1e-12)
+
+
+def test_the_worst_gain_refuses_what_it_cannot_bound():
+    from aodi.robust import worst_gain
+
+    box = Box({"g": (0.8, 1.0, 1.3)})
+    fam = _aodi_family(box, lambda p: p["g"], lambda p: 0.05)
+    with pytest.raises(ConfigError, match="e/r or y/r"):
+        worst_gain(fam, "u", "r")
+    unstable = _aodi_family(Box({"g": (0.5, 1.0, 5.0)}), lambda p: p["g"], lambda p: 0.05)
+    with pytest.raises(ConfigError, match="not certified stable"):
+        worst_gain(unstable)

@@ -30,6 +30,7 @@ from ..controller import AODIDesign, Controller
 from ..errors import ConfigError, ModelError
 from ..loop import ClosedLoop, Loop
 from ..models import TransferFunction
+from ._pieces import horner
 from .box import Box
 
 __all__ = ["Family"]
@@ -40,14 +41,6 @@ Coefficients = Callable[[Mapping[str, Any]], Sequence[Any]]
 def _listed(value: Any) -> list[Any]:
     """A coefficient list, or a delay as a list of one."""
     return list(value) if isinstance(value, list | tuple) else [value]
-
-
-def _horner(coefficients: Sequence[Any], s: Any) -> Any:
-    """The polynomial with *coefficients* (highest power first) at *s* (floats or balls)."""
-    out = s * 0
-    for c in coefficients:
-        out = out * s + c
-    return out
 
 
 @dataclass(frozen=True, init=False)
@@ -151,7 +144,7 @@ class Family:
         from flint import arb
 
         ranges = self.box.ranges
-        balls = {n: arb(0.5 * (lo + hi), 0.5 * (hi - lo)) for n, (lo, _, hi) in ranges.items()}
+        balls = {n: arb(lo).union(arb(hi)) for n, (lo, _, hi) in ranges.items()}
         sides = [(lo, hi) for lo, _, hi in ranges.values()]
         corners = itertools.islice(itertools.product(*sides), 16)
         points = [{n: 0.5 * (lo + hi) for n, (lo, _, hi) in ranges.items()}]
@@ -229,5 +222,5 @@ class Family:
 
         nc, dc = self.parts
         e = acb(1) if self.delay is None else (-(self.delay(p)) * s).exp()
-        return (_horner(self.den(p), s) * _horner(dc, s)
-                + _horner(self.num(p), s) * _horner(nc, s) * e)  # fmt: skip
+        return (horner(self.den(p), s) * horner(dc, s)
+                + horner(self.num(p), s) * horner(nc, s) * e)  # fmt: skip

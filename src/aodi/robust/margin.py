@@ -31,6 +31,7 @@ from typing import Any
 
 from ..analysis import closed_loop_stability
 from ..errors import AodiError, ConfigError
+from ._pieces import Ranges, balls, centre, halves, widest
 from .family import Family
 
 __all__ = ["Exclusion", "RobustMargin", "certify", "stability_margin", "stable"]
@@ -89,10 +90,6 @@ class RobustMargin:
         object.__setattr__(self, "robustly_stable", self.lower > 1.0)
 
 
-#: A sub-box: each parameter's (low, high).
-Ranges = dict[str, tuple[float, float]]
-
-
 @dataclass(frozen=True)
 class Exclusion:
     """What :func:`certify` found for one scaling of a family's box.
@@ -116,27 +113,6 @@ class Exclusion:
     why: str = ""
 
 
-def _balls(ranges: Mapping[str, tuple[float, float]]) -> dict[str, Any]:
-    from flint import arb
-
-    return {n: arb(0.5 * (lo + hi), 0.5 * (hi - lo)) for n, (lo, hi) in ranges.items()}
-
-
-def _mid(ranges: Mapping[str, tuple[float, float]]) -> dict[str, float]:
-    return {n: 0.5 * (lo + hi) for n, (lo, hi) in ranges.items()}
-
-
-def _halves(ranges: Ranges, name: str) -> list[Ranges]:
-    lo, hi = ranges[name]
-    m = 0.5 * (lo + hi)
-    return [{**ranges, name: (lo, m)}, {**ranges, name: (m, hi)}]
-
-
-def _widest(ranges: Ranges, scale: Mapping[str, float]) -> tuple[str, float]:
-    name = max(ranges, key=lambda n: (ranges[n][1] - ranges[n][0]) / scale[n])
-    return name, (ranges[name][1] - ranges[name][0]) / scale[name]
-
-
 def _leading(family: Family, p: Mapping[str, Any]) -> Any:
     """The leading coefficient of ``den(p) Dc`` (a ball for balls *p*, a float for floats)."""
     from flint import arb
@@ -157,14 +133,14 @@ def _lead_boxes(
     while todo:
         r = todo.pop()
         boxes += 1
-        if not _leading(family, _balls(r)).contains(0):
+        if not _leading(family, balls(r)).contains(0):
             done.append(r)
             continue
-        name, width = _widest(r, scale)
+        name, width = widest(r, scale)
         if width < MIN_WIDTH or boxes > MAX_BOXES:
-            return done, Exclusion(False, _mid(r), boxes, "a mode through infinity (the "
+            return done, Exclusion(False, centre(r), boxes, "a mode through infinity (the "
                                   "leading coefficient of den(p) Dc vanishes)")  # fmt: skip
-        todo += _halves(r, name)
+        todo += halves(r, name)
     return done, Exclusion(True, None, boxes)
 
 
@@ -173,7 +149,7 @@ def _top(family: Family, ranges: Mapping[str, tuple[float, float]]) -> float:
     ``|a_n| w > sum_{k<n} (|a_k| + |b_k|)`` for ``w >= 1`` suffices (coefficient balls)."""
     from flint import arb, arb_poly
 
-    p = _balls(ranges)
+    p = balls(ranges)
     nc, dc = family.parts
     a = arb_poly(list(reversed(family.den(p)))) * arb_poly(list(reversed(dc)))
     b = arb_poly(list(reversed(family.num(p)))) * arb_poly(list(reversed(nc)))
@@ -218,7 +194,7 @@ def certify(family: Family, alpha: float) -> Exclusion:
 
     ranges = family.box.scaled(alpha)
     scale = {n: max(hi - lo, 1e-300) for n, (lo, hi) in family.box.scaled(1.0).items()}
-    tau = None if family.delay is None else arb(family.delay(_balls(ranges)))
+    tau = None if family.delay is None else arb(family.delay(balls(ranges)))
     if tau is not None and float(tau.lower()) < -1e-8 * max(float(tau.upper()), 1e-300):
         raise ConfigError(f"the plant's delay can be negative in the box scaled by {alpha:g}; "
                           "narrow the delay's range")  # fmt: skip
@@ -235,20 +211,20 @@ def certify(family: Family, alpha: float) -> Exclusion:
     while todo:
         r, w_lo, w_hi = todo.pop()
         boxes += 1
-        s = acb(0, arb(0.5 * (w_lo + w_hi), 0.5 * (w_hi - w_lo)))
-        if not family.enclose(_balls(r), s).contains(0):
+        s = acb(0, arb(w_lo).union(arb(w_hi)))
+        if not family.enclose(balls(r), s).contains(0):
             continue
-        name, width = _widest(r, scale)
+        name, width = widest(r, scale)
         w_width = (w_hi - w_lo) / max(w_hi, 1e-300)
         if max(width, w_width) < MIN_WIDTH:
-            return Exclusion(False, _mid(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
+            return Exclusion(False, centre(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
         if boxes > MAX_BOXES:
-            return Exclusion(False, _mid(r), boxes, f"more than {MAX_BOXES} sub-boxes")
+            return Exclusion(False, centre(r), boxes, f"more than {MAX_BOXES} sub-boxes")
         if w_width >= width:
             w_m = 0.5 * (w_lo + w_hi)
             todo += [(r, w_lo, w_m), (r, w_m, w_hi)]
         else:
-            todo += [(h, w_lo, w_hi) for h in _halves(r, name)]
+            todo += [(h, w_lo, w_hi) for h in halves(r, name)]
     return Exclusion(True, None, boxes)
 
 
@@ -328,7 +304,7 @@ def _delay_cap(family: Family) -> float:
             return True
         from flint import arb
 
-        tau = arb(family.delay(_balls(family.box.scaled(alpha))))
+        tau = arb(family.delay(balls(family.box.scaled(alpha))))
         return float(tau.lower()) >= -1e-8 * max(float(tau.upper()), 1e-300)
 
     if fine(MAX_ALPHA):

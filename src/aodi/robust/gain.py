@@ -1,0 +1,215 @@
+"""Worst-case gains over a box: the peak over frequency and plant of a closed-loop gain, as a
+certified bracket (like MATLAB's ``wcgain``).
+
+A gain is a ratio ``|n(j w, p)| / |d(j w, p)|`` of two entire functions of the family.
+Branch and bound maximises it over the box and the frequency: every piece (a sub-box and a
+frequency interval) gets an upper bound from python-flint's balls (``|n|`` from above over
+``|d|`` from below) and a value at its centre; the piece with the largest upper bound is
+split until that bound is within ``rtol`` of the largest value found. The largest upper
+bound left is then a bound on the peak over the whole box (the lower end, the value found,
+is attained by the plant :attr:`RobustPeak.worst` at :attr:`RobustPeak.omega`). Above a
+frequency ``W`` the loop gain is below ``rho = rtol / 2`` for every plant (bounded from the
+coefficients' balls), where ``|S| <= 1 / (1 - rho)`` and ``|T| <= rho / (1 - rho)``: that
+tail is one more piece with a known bound.
+"""
+
+from __future__ import annotations
+
+import cmath
+import heapq
+import itertools
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import ConfigError
+from ._pieces import Ranges, balls, centre, halves, horner, widest
+from .family import Family
+from .margin import INITIAL_PIECES, MAX_BOXES, certify, stable
+
+__all__ = ["RobustPeak", "worst_gain"]
+
+#: The closed-loop gains :func:`worst_gain` bounds, by the part of ``chi = A + B`` over which
+#: they are ``chi``'s share (``A = den Dc``, ``B = num Nc e^(-tau s)``): ``e/r = S = A/chi``,
+#: ``y/r = T = B/chi``.
+GAINS = {("e", "r"): "A", ("y", "r"): "B"}
+
+
+@dataclass(frozen=True, kw_only=True)
+class RobustPeak:
+    """A certified bracket on the peak of a gain over frequency and the box.
+
+    Attributes
+    ----------
+    what : str
+        The gain (``|e/r|`` or ``|y/r|``).
+    lower : float
+        The gain at :attr:`worst` and :attr:`omega`: the peak is at least this.
+    upper : float
+        The peak over the whole box and every frequency is at most this (certified).
+    omega : float
+        Where the value :attr:`lower` was found (rad/s).
+    worst : dict of str to float
+        The plant it was found at.
+    certified : bool
+        ``upper <= (1 + rtol) lower``.
+    reason : str
+        How the bracket was found, or why it is wider than asked.
+    rtol : float
+        The relative width asked for.
+    boxes : int
+        Pieces evaluated.
+    """
+
+    what: str
+    lower: float
+    upper: float
+    omega: float
+    worst: dict[str, float]
+    certified: bool
+    reason: str
+    rtol: float
+    boxes: int
+
+
+#: ``(p, s) -> (numerator, denominator)`` of a gain, on balls or on floats alike.
+Ratio = Callable[[Mapping[str, Any], Any], tuple[Any, Any]]
+
+
+def _tail_top(family: Family, ranges: Ranges, rho: float) -> float:
+    """``W`` with ``|num Nc| <= rho |den Dc|`` on ``j w`` for ``w >= W`` and every plant of
+    *ranges*: ``rho (|a_n| w - sum_{k<n} |a_k|) >= sum |b_k|`` for ``w >= 1`` suffices."""
+    from flint import arb, arb_poly
+
+    p = balls(ranges)
+    nc, dc = family.parts
+    ca = (arb_poly(list(reversed(family.den(p)))) * arb_poly(list(reversed(dc)))).coeffs()
+    cb = (arb_poly(list(reversed(family.num(p)))) * arb_poly(list(reversed(nc)))).coeffs()
+    n = len(ca) - 1
+    if len(cb) > n:
+        raise ConfigError("num(p) Nc can reach the degree of den(p) Dc in the box: the loop is "
+                          "not strictly proper there")  # fmt: skip
+    lead = abs(ca[n]).lower()
+    if not float(lead) > 0:
+        raise ConfigError("the leading coefficient of den(p) Dc can vanish in the box")
+    rest = sum((abs(c) for c in ca[:n]), arb(0)) + sum((abs(c) for c in cb), arb(0)) / rho
+    return max(1.0, float((rest / lead).upper()) * (1 + 1e-12))
+
+
+def _maximise(family: Family, ratio: Ratio, tail: float, rho: float, what: str,
+              rtol: float) -> RobustPeak:  # fmt: skip
+    """Branch and bound on ``|n| / |d|`` over the box (scaled by 1) and ``[0, W]``, the tail
+    above ``W`` bounded by *tail*."""
+    from flint import acb, arb
+
+    ranges = family.box.scaled(1.0)
+    scale = {n: max(hi - lo, 1e-300) for n, (lo, hi) in ranges.items()}
+    top = _tail_top(family, ranges, rho)
+    best, best_at = -math.inf, (family.box.nominal, 0.0)
+    heap: list[tuple[float, int, Ranges, float, float]] = []
+    counter = itertools.count()
+
+    def value(p: Mapping[str, float], w: float) -> float:
+        n, d = ratio(p, complex(0.0, w))
+        return abs(n) / abs(d)
+
+    def push(r: Ranges, w_lo: float, w_hi: float) -> None:
+        nonlocal best, best_at
+        n, d = ratio(balls(r), acb(0, arb(w_lo).union(arb(w_hi))))
+        dl = float(d.abs_lower())
+        bound = float(n.abs_upper()) / dl if dl > 0 else math.inf
+        mid, w_mid = centre(r), 0.5 * (w_lo + w_hi)
+        v = value(mid, w_mid)
+        if v > best:
+            best, best_at = v, (mid, w_mid)
+        heapq.heappush(heap, (-bound, next(counter), r, w_lo, w_hi))
+
+    steps = range(INITIAL_PIECES + 1)
+    edges = [0.0, *(top * 10.0 ** (-8 + 8 * i / INITIAL_PIECES) for i in steps)]
+    for lo, hi in itertools.pairwise(edges):
+        push(ranges, lo, hi)
+    for v in itertools.product(*ranges.values()):  # the vertices guide the value found
+        p = dict(zip(ranges, v, strict=True))
+        for w in edges[1:]:
+            if value(p, w) > best:
+                best, best_at = value(p, w), (p, w)
+    boxes, why = len(edges) - 1, ""
+    while heap:
+        upper = max(-heap[0][0], tail)
+        if upper <= (1 + rtol) * best:
+            break
+        if boxes > MAX_BOXES:
+            why = f"more than {MAX_BOXES} pieces"
+            break
+        _, _, r, w_lo, w_hi = heapq.heappop(heap)
+        name, width = widest(r, scale)
+        w_width = (w_hi - w_lo) / max(w_hi, 1e-300)
+        if w_width >= width:
+            w_m = 0.5 * (w_lo + w_hi)
+            push(r, w_lo, w_m)
+            push(r, w_m, w_hi)
+        else:
+            for h in halves(r, name):
+                push(h, w_lo, w_hi)
+        boxes += 2
+    upper = max(-heap[0][0] if heap else best, tail)
+    certified = upper <= (1 + rtol) * best
+    reason = (f"the peak lies in [{best:.6g}, {upper:.6g}] over every plant of the box and every "
+              f"frequency (the tail above {top:.4g} rad/s bounded by {tail:.6g})")  # fmt: skip
+    if not certified:
+        reason += f"; {why}"
+    return RobustPeak(what=what, lower=best, upper=upper, omega=best_at[1],
+                      worst=dict(best_at[0]), certified=certified, reason=reason, rtol=rtol,
+                      boxes=boxes)  # fmt: skip
+
+
+def _exp(family: Family, p: Mapping[str, Any], s: Any) -> Any:
+    if family.delay is None:
+        return 1.0
+    tau = family.delay(p)
+    return cmath.exp(-tau * s) if isinstance(s, complex) else (-tau * s).exp()
+
+
+def worst_gain(family: Family, output: str = "e", input: str = "r", *,
+               rtol: float = 1e-3) -> RobustPeak:  # fmt: skip
+    """The peak over frequency and the box of a closed-loop gain, as a certified bracket.
+
+    Parameters
+    ----------
+    family : Family
+        A family certified stable on its box (the peak of an unstable loop is infinite).
+    output, input : str, optional
+        The gain: ``e/r`` (the sensitivity, the paper's ``P``) or ``y/r`` (``T``).
+    rtol : float, optional
+        The relative width of the bracket asked for.
+
+    Returns
+    -------
+    RobustPeak
+        ``lower <= sup over the box and w of |gain| <= upper``.
+
+    Raises
+    ------
+    ConfigError
+        For a gain not listed, a *rtol* not in (0, 1), or a box not certified stable.
+    """
+    if (output, input) not in GAINS:
+        raise ConfigError(f"worst_gain takes e/r or y/r, not {output}/{input}")
+    if not 0 < rtol < 1:
+        raise ConfigError(f"rtol must be in (0, 1), got {rtol!r}")
+    first = certify(family, 1.0)
+    if not (first.certified and stable(family, family.box.nominal)):
+        raise ConfigError("the box is not certified stable, so its worst gain may be infinite; "
+                          "see aodi.robust.stability_margin")  # fmt: skip
+    nc, dc = family.parts
+    kind = GAINS[(output, input)]
+
+    def ratio(p: Mapping[str, Any], s: Any) -> tuple[Any, Any]:
+        a = horner(family.den(p), s) * horner(dc, s)
+        b = horner(family.num(p), s) * horner(nc, s) * _exp(family, p, s)
+        return (a if kind == "A" else b), a + b
+
+    rho = rtol / 2
+    tail = 1 / (1 - rho) if kind == "A" else rho / (1 - rho)
+    return _maximise(family, ratio, tail, rho, f"|{output}/{input}|", rtol)
