@@ -16,7 +16,7 @@ import pytest
 
 from aodi.analysis import closed_loop_stability
 from aodi.controller import AODIDesign, Controller
-from aodi.errors import ConfigError, ModelError
+from aodi.errors import AxisZeroError, ConfigError, ModelError
 from aodi.models import TransferFunction
 from aodi.robust import Box, Family, stability_margin
 
@@ -310,3 +310,30 @@ def test_the_worst_gain_refuses_what_it_cannot_bound():
     unstable = _aodi_family(Box({"g": (0.5, 1.0, 5.0)}), lambda p: p["g"], lambda p: 0.05)
     with pytest.raises(ConfigError, match="not certified stable"):
         worst_gain(unstable)
+
+
+def test_the_bracket_holds_a_dense_grid_of_exact_verdicts():
+    # G = 2 g / ((s + 4)(T s + 1)) e^(-0.03 s) under AOD-DI (Gp = 2/(s + 4)): no closed form.
+    # On a 25 x 25 grid of the box scaled by 2, every plant nearer the nominal than the
+    # certified lower bound is stable, and the nearest unstable one is no nearer than it;
+    # the certified upper bound is at most that nearest unstable plant's scaling
+    box = Box({"g": (0.5, 1.0, 2.0), "T": (0.02, 0.05, 0.1)})  # T reaches 0 at 5/3
+    fam = Family(AODIDesign.from_eps(GP, EPS), num=lambda p: [2.0 * p["g"]],
+                 den=lambda p: [p["T"], 4.0 * p["T"] + 1.0, 4.0], delay=lambda p: 0.03,
+                 box=box)  # fmt: skip
+    m = stability_margin(fam, rtol=1e-3)
+    assert m.certified and m.worst is not None
+    r = box.scaled(2.0)
+    first_unstable = math.inf
+    for g in np.linspace(*r["g"], 25):
+        for T in np.linspace(*r["T"], 25):  # T < 0 too: unstable, beyond 5/3
+            p = {"g": float(g), "T": float(T)}
+            d = box.distance(p)
+            try:
+                stable = closed_loop_stability(fam.loop(p)).stable
+            except AxisZeroError:  # a grid plant exactly on the boundary: a mode on the axis
+                stable = False
+            if not stable:
+                assert d >= m.lower
+                first_unstable = min(first_unstable, d)
+    assert math.isfinite(first_unstable) and m.upper <= first_unstable * (1 + 1e-9)

@@ -368,7 +368,7 @@ def _run_robust(args: argparse.Namespace) -> int:
     if not args.rtol < 1:
         raise ConfigError(f"--rtol must be below 1, got {args.rtol:g}")
     family = Family.from_campaign(args.config)
-    margin = stability_margin(family, rtol=args.rtol)
+    margin = stability_margin(family, rtol=args.rtol, progress=sys.stderr.isatty())
     document = RobustDocument(config=str(args.config), parameters=dict(family.box.ranges),
                               margin=margin)  # fmt: skip
     output = args.output or args.config.with_suffix(".robust.json")

@@ -25,9 +25,12 @@ from __future__ import annotations
 
 import itertools
 import math
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
+
+from tqdm import tqdm
 
 from ..analysis import closed_loop_stability
 from ..errors import AodiError, ConfigError
@@ -316,7 +319,7 @@ def _delay_cap(family: Family) -> float:
     return lo
 
 
-def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
+def stability_margin(family: Family, *, rtol: float = 1e-4, progress: bool = False) -> RobustMargin:
     """The robust stability margin of *family*, certified to a relative width *rtol*.
 
     See the module docstring for the method.
@@ -327,6 +330,8 @@ def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
         The controller and the plants of the box.
     rtol : float, optional
         The relative width of the bracket asked for.
+    progress : bool, optional
+        Show a progress bar on stderr: the scalings tried, the bracket, the sub-boxes.
 
     Returns
     -------
@@ -345,11 +350,24 @@ def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
         return RobustMargin(lower=0.0, upper=0.0, omega=None, worst=dict(nom), certified=True,
                             reason="the nominal loop is unstable: the margin is 0", rtol=rtol,
                             boxes=0)  # fmt: skip
+    with tqdm(desc="robust margin", unit="scaling", disable=not progress,
+              file=sys.stderr) as bar:  # fmt: skip
+        return _bracket(family, rtol, bar)
+
+
+def _bracket(family: Family, rtol: float, bar: Any) -> RobustMargin:
+    """:func:`stability_margin`'s search, reporting each scaling tried to *bar*."""
+
+    def tried(out: Exclusion) -> Exclusion:
+        bar.update(1)
+        bar.set_postfix_str(f"[{lower:.6g}, {upper:.6g}], {boxes + out.boxes} sub-boxes")
+        return out
+
     lower, upper, worst, boxes, why, capped = 0.0, math.inf, None, 0, "", False
     cap = _delay_cap(family)
     alpha = min(1.0, cap)
     while alpha <= cap:  # the first scaling that fails, doubling from 1
-        out = certify(family, alpha)
+        out = tried(certify(family, alpha))
         boxes += out.boxes
         if out.certified:
             lower = alpha
@@ -367,7 +385,7 @@ def stability_margin(family: Family, *, rtol: float = 1e-4) -> RobustMargin:
         upper = family.box.distance(worst)
     while worst is not None and upper - lower > rtol * upper:
         mid = 0.5 * (lower + upper)
-        out = certify(family, mid)
+        out = tried(certify(family, mid))
         boxes += out.boxes
         if out.certified:
             lower = mid
