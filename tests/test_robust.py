@@ -337,3 +337,30 @@ def test_the_bracket_holds_a_dense_grid_of_exact_verdicts():
                 assert d >= m.lower
                 first_unstable = min(first_unstable, d)
     assert math.isfinite(first_unstable) and m.upper <= first_unstable * (1 + 1e-9)
+
+
+def test_the_certified_boundary_follows_the_closed_form_curve(tmp_path):
+    # g tau = (pi/2) eps: each ray's certified point lies on the stable side of it, and on it
+    # to rtol where the ray crosses it before its end (the box scaled by 4: the diagonal
+    # crosses at 1.76, the tau axis at 3.57)
+    from aodi.report.robust import write_robust_report
+    from aodi.report.schema import RobustDocument
+    from aodi.robust.boundary import stability_boundary
+
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.04, 0.05, 0.08)})
+    fam = _aodi_family(box, lambda p: p["g"], lambda p: p["tau"])
+    b = stability_boundary(fam, ("g", "tau"), rays=8, rtol=1e-4, reach=4.0)
+    crit = math.pi / 2 * EPS
+    crossed = 0
+    for (g, tau), lo, up in zip(b.lower_points, b.lower, b.upper, strict=True):
+        assert g * tau <= crit * (1 + 1e-12)
+        if math.isfinite(up):
+            crossed += 1
+            assert g * tau == pytest.approx(crit, rel=2e-4)
+        else:
+            assert lo == pytest.approx(4.0)  # stable to the ray's end
+    assert crossed >= 2
+    m = stability_margin(fam, rtol=1e-3)
+    doc = RobustDocument(config="family.toml", parameters=dict(box.ranges), margin=m)
+    files = {p.name for p in write_robust_report(doc, b, tmp_path / "r")}
+    assert {"boundary.png", "boundary.svg", "report.md", "report.html", "robust.json"} <= files

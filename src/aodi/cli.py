@@ -357,6 +357,10 @@ def _robust_arguments(p: argparse.ArgumentParser) -> None:
     _file_arguments(p, "campaign", ".robust.json")
     p.add_argument("--rtol", type=_positive, default=1e-4,
                    help="relative width of the margin's bracket (default 1e-4)")  # fmt: skip
+    p.add_argument("--out", type=Path, default=None,
+                   help="also write a report into this folder: the certified boundary over "
+                   "the two most influential parameters, report.md, report.html, "
+                   "robust.json")  # fmt: skip
 
 
 def _run_robust(args: argparse.Namespace) -> int:
@@ -371,9 +375,17 @@ def _run_robust(args: argparse.Namespace) -> int:
     margin = stability_margin(family, rtol=args.rtol, progress=sys.stderr.isatty())
     document = RobustDocument(config=str(args.config), parameters=dict(family.box.ranges),
                               margin=margin)  # fmt: skip
-    output = args.output or args.config.with_suffix(".robust.json")
+    tail = []
+    if args.out is not None:
+        from .report.robust import write_robust_report
+        from .robust.boundary import stability_boundary
+
+        write_robust_report(document, stability_boundary(family), args.out)
+        tail.append(f"wrote {args.out}/ (report.html, report.md, boundary figure, robust.json)")
+    output = args.output or (args.out / "robust.json" if args.out else
+                             args.config.with_suffix(".robust.json"))  # fmt: skip
     write_json(output, document)
-    return _emit(args, document, [*robust_lines(document), f"wrote {output}"])
+    return _emit(args, document, [*robust_lines(document), *tail, f"wrote {output}"])
 
 
 def _compare_arguments(p: argparse.ArgumentParser) -> None:

@@ -21,6 +21,8 @@ if TYPE_CHECKING:
     from ..analysis import Margins, SmallGainResult, TrackingBound
     from ..analysis.curves import LoopCurves
     from ..response import TimeResponse
+    from ..robust.boundary import Boundary
+    from ..robust.margin import RobustMargin
 
 __all__ = [
     "plot_batch_iae",
@@ -34,6 +36,7 @@ __all__ = [
     "plot_metric_bars",
     "plot_nyquist",
     "plot_response",
+    "plot_robust_boundary",
     "plot_spaghetti",
     "plot_stability_scatter",
     "plot_theorem2",
@@ -791,4 +794,56 @@ def plot_batch_responses(
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     fig.suptitle(f"Test batch, family {family}")
+    return fig
+
+
+def plot_robust_boundary(
+    boundary: Boundary,
+    ranges: Mapping[str, tuple[float, float, float]],
+    margin: RobustMargin,
+) -> Figure:
+    """The certified stability boundary over two parameters, the box, the certified box.
+
+    Parameters
+    ----------
+    boundary : Boundary
+        The rays' certified points (:func:`aodi.robust.boundary.stability_boundary`).
+    ranges : mapping of str to (float, float, float)
+        The box: each parameter's ``(low, nominal, high)``.
+    margin : RobustMargin
+        The family's margin: the box scaled by its lower bound is drawn, and its worst plant.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (built without pyplot; save it with ``savefig``).
+    """
+    fig = Figure(figsize=(6.5, 6.2), layout="constrained")
+    ax = fig.subplots()
+    x, y = boundary.names
+    pts = np.array([*boundary.lower_points, boundary.lower_points[0]])
+    ax.fill(pts[:, 0], pts[:, 1], color="tab:green", alpha=0.15, label="certified stable (rays)")
+    ax.plot(pts[:, 0], pts[:, 1], color="tab:green", linewidth=1.4)
+    ax.plot(pts[:-1, 0], pts[:-1, 1], "o", color="tab:green", markersize=3)
+
+    def rectangle(alpha: float, **style: Any) -> None:
+        (lx, nx, hx), (ly, ny, hy) = ranges[x], ranges[y]
+        x0, x1 = nx - alpha * (nx - lx), nx + alpha * (hx - nx)
+        y0, y1 = ny - alpha * (ny - ly), ny + alpha * (hy - ny)
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], **style)
+
+    rectangle(1.0, color="0.3", linestyle="--", linewidth=1.0, label="the box")
+    rectangle(margin.lower, color="tab:blue", linewidth=1.2,
+              label=f"the box scaled by {margin.lower:.4g} (every plant stable)")  # fmt: skip
+    ax.plot(*boundary.nominal, "k+", markersize=12, markeredgewidth=2, label="nominal")
+    if margin.worst is not None:
+        ax.plot(margin.worst[x], margin.worst[y], "x", color="tab:red", markersize=10,
+                markeredgewidth=2,
+                label="destabilising plant (projected: its other parameters differ)")  # fmt: skip
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_title(f"certified stability boundary over {x} and {y}\n(the other parameters "
+                 "nominal)", fontsize=10)  # fmt: skip
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1, fontsize=8)
     return fig

@@ -300,8 +300,8 @@ def _omega(family: Family, p: Mapping[str, float]) -> float:
     return abs(v.rightmost.imag) if v.rightmost is not None else math.inf
 
 
-def _delay_cap(family: Family) -> float:
-    """The largest scaling (up to MAX_ALPHA) whose box keeps the delay non-negative."""
+def _delay_cap(family: Family, top: float) -> float:
+    """The largest scaling (up to *top*) whose box keeps the delay non-negative."""
     def fine(alpha: float) -> bool:
         if family.delay is None:
             return True
@@ -310,16 +310,18 @@ def _delay_cap(family: Family) -> float:
         tau = arb(family.delay(balls(family.box.scaled(alpha))))
         return float(tau.lower()) >= -1e-8 * max(float(tau.upper()), 1e-300)
 
-    if fine(MAX_ALPHA):
-        return MAX_ALPHA
-    lo, hi = 0.0, MAX_ALPHA
+    if fine(top):
+        return top
+    lo, hi = 0.0, top
     while hi - lo > 1e-12 * hi:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if fine(mid) else (lo, mid)
     return lo
 
 
-def stability_margin(family: Family, *, rtol: float = 1e-4, progress: bool = False) -> RobustMargin:
+def stability_margin(
+    family: Family, *, rtol: float = 1e-4, progress: bool = False, max_scaling: float = MAX_ALPHA
+) -> RobustMargin:
     """The robust stability margin of *family*, certified to a relative width *rtol*.
 
     See the module docstring for the method.
@@ -332,6 +334,8 @@ def stability_margin(family: Family, *, rtol: float = 1e-4, progress: bool = Fal
         The relative width of the bracket asked for.
     progress : bool, optional
         Show a progress bar on stderr: the scalings tried, the bracket, the sub-boxes.
+    max_scaling : float, optional
+        The largest scaling searched (a margin beyond it is reported as at least it).
 
     Returns
     -------
@@ -352,10 +356,10 @@ def stability_margin(family: Family, *, rtol: float = 1e-4, progress: bool = Fal
                             boxes=0)  # fmt: skip
     with tqdm(desc="robust margin", unit="scaling", disable=not progress,
               file=sys.stderr) as bar:  # fmt: skip
-        return _bracket(family, rtol, bar)
+        return _bracket(family, rtol, bar, max_scaling)
 
 
-def _bracket(family: Family, rtol: float, bar: Any) -> RobustMargin:
+def _bracket(family: Family, rtol: float, bar: Any, top: float) -> RobustMargin:
     """:func:`stability_margin`'s search, reporting each scaling tried to *bar*."""
 
     def tried(out: Exclusion) -> Exclusion:
@@ -364,7 +368,7 @@ def _bracket(family: Family, rtol: float, bar: Any) -> RobustMargin:
         return out
 
     lower, upper, worst, boxes, why, capped = 0.0, math.inf, None, 0, "", False
-    cap = _delay_cap(family)
+    cap = _delay_cap(family, top)
     alpha = min(1.0, cap)
     while alpha <= cap:  # the first scaling that fails, doubling from 1
         out = tried(certify(family, alpha))
@@ -372,8 +376,8 @@ def _bracket(family: Family, rtol: float, bar: Any) -> RobustMargin:
         if out.certified:
             lower = alpha
             if alpha == cap:
-                why = ("the scalings stop where the delay's range reaches 0" if cap < MAX_ALPHA
-                       else f"the scalings stop at {MAX_ALPHA:g}")  # fmt: skip
+                why = ("the scalings stop where the delay's range reaches 0" if cap < top
+                       else f"the scalings stop at {top:g}")  # fmt: skip
                 capped = True
                 break
             alpha = min(2.0 * alpha, cap)
