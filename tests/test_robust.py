@@ -364,3 +364,34 @@ def test_the_certified_boundary_follows_the_closed_form_curve(tmp_path):
     doc = RobustDocument(config="family.toml", parameters=dict(box.ranges), margin=m)
     files = {p.name for p in write_robust_report(doc, b, tmp_path / "r")}
     assert {"boundary.png", "boundary.svg", "report.md", "report.html", "robust.json"} <= files
+
+
+def test_theorem_2_over_the_box_against_its_closed_form():
+    # |(1 - G/Gp) Q| = |1 - g e^(-j w tau)| / |j eps w + 1|; its peak over a dense grid of the
+    # box lies in the certified bracket. Below 1, the paper's condition proves the whole box
+    # stable, as the exact margin (1.76) does too
+    from aodi.robust import worst_small_gain
+
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.02, 0.05, 0.08)})
+    fam = _aodi_family(box, lambda p: p["g"], lambda p: p["tau"])
+    m = worst_small_gain(fam, rtol=1e-3)
+    g, tau, w = np.meshgrid(np.linspace(0.8, 1.3, 26), np.linspace(0.02, 0.08, 31),
+                            np.logspace(-2, 4, 6001), indexing="ij")  # fmt: skip
+    grid = float(np.max(np.abs(1 - g * np.exp(-1j * w * tau)) / np.abs(1j * EPS * w + 1)))
+    assert m.lower <= grid * (1 + 1e-9) and grid <= m.upper <= (1 + 1e-3) * m.lower
+    assert m.upper < 1 and m.certified
+
+
+def test_theorem_2_fails_where_only_the_exact_margin_proves_the_box():
+    # g up to 2.5 with tau = 0.01: |1 - g| = 1.5 at w = 0, so Theorem 2 proves nothing, yet
+    # g tau <= 0.025 < (pi/2) eps: every plant is stable (the exact margin says so)
+    from aodi.robust import worst_small_gain
+
+    box = Box({"g": (0.8, 1.0, 2.5)})
+    fam = _aodi_family(box, lambda p: p["g"], lambda p: 0.01)
+    peak = worst_small_gain(fam, rtol=1e-3)
+    assert peak.lower >= 1.5 * (1 - 1e-3)
+    assert stability_margin(fam, rtol=1e-2).robustly_stable
+    with pytest.raises(ConfigError, match="AOD-DI family"):
+        worst_small_gain(Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
+                                num=lambda p: [p["g"]], den=lambda p: [1.0, 1.0], box=box))

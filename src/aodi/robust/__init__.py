@@ -12,8 +12,8 @@ closed-loop gain over frequency and the box.
 from .box import Box
 from .delay import RobustDelayMargin, worst_delay_margin
 from .family import Family
-from .gain import RobustPeak, worst_gain
+from .gain import RobustPeak, worst_gain, worst_small_gain
 from .margin import RobustMargin, stability_margin
 
 __all__ = ["Box", "Family", "RobustDelayMargin", "RobustMargin", "RobustPeak",
-           "stability_margin", "worst_delay_margin", "worst_gain"]
+           "stability_margin", "worst_delay_margin", "worst_gain", "worst_small_gain"]

@@ -28,7 +28,7 @@ from ._pieces import Ranges, balls, centre, halves, horner, widest
 from .family import Family
 from .margin import INITIAL_PIECES, MAX_BOXES, certify, stable
 
-__all__ = ["RobustPeak", "worst_gain"]
+__all__ = ["RobustPeak", "worst_gain", "worst_small_gain"]
 
 #: The closed-loop gains :func:`worst_gain` bounds, by the part of ``chi = A + B`` over which
 #: they are ``chi``'s share (``A = den Dc``, ``B = num Nc e^(-tau s)``): ``e/r = S = A/chi``,
@@ -97,15 +97,14 @@ def _tail_top(family: Family, ranges: Ranges, rho: float) -> float:
     return max(1.0, float((rest / lead).upper()) * (1 + 1e-12))
 
 
-def _maximise(family: Family, ratio: Ratio, tail: float, rho: float, what: str,
+def _maximise(family: Family, ratio: Ratio, top: float, tail: float, what: str,
               rtol: float) -> RobustPeak:  # fmt: skip
-    """Branch and bound on ``|n| / |d|`` over the box (scaled by 1) and ``[0, W]``, the tail
-    above ``W`` bounded by *tail*."""
+    """Branch and bound on ``|n| / |d|`` over the box (scaled by 1) and ``[0, top]``, the tail
+    above *top* bounded by *tail*."""
     from flint import acb, arb
 
     ranges = family.box.scaled(1.0)
     scale = {n: max(hi - lo, 1e-300) for n, (lo, hi) in ranges.items()}
-    top = _tail_top(family, ranges, rho)
     best, best_at = -math.inf, (family.box.nominal, 0.0)
     heap: list[tuple[float, int, Ranges, float, float]] = []
     counter = itertools.count()
@@ -212,4 +211,83 @@ def worst_gain(family: Family, output: str = "e", input: str = "r", *,
 
     rho = rtol / 2
     tail = 1 / (1 - rho) if kind == "A" else rho / (1 - rho)
-    return _maximise(family, ratio, tail, rho, f"|{output}/{input}|", rtol)
+    top = _tail_top(family, family.box.scaled(1.0), rho)
+    return _maximise(family, ratio, top, tail, f"|{output}/{input}|", rtol)
+
+
+def _coefficient_tail(top: list[Any], bottom: list[Any], w: float) -> float:
+    """A bound on ``|top(j w')| / |bottom(j w')|`` for every ``w' >= w >= 1``, from the
+    coefficients' balls (lowest power first): ``(|t_n| + sum_{k<n} |t_k| / w) w^(n-m) /
+    (|b_m| - sum_{k<m} |b_k| / w)``, ``n <= m`` (inf where the bottom's bound is not positive
+    or the top's degree exceeds the bottom's)."""
+    from flint import arb
+
+    n, m = len(top) - 1, len(bottom) - 1
+    if n > m:
+        return math.inf
+    t = abs(top[n]) + sum((abs(c) for c in top[:n]), arb(0)) / w
+    b = abs(bottom[m]) - sum((abs(c) for c in bottom[:m]), arb(0)) / w
+    low = float(b.lower())
+    return float((t * arb(w) ** (n - m)).upper()) / low if low > 0 else math.inf
+
+
+def worst_small_gain(family: Family, *, rtol: float = 1e-3) -> RobustPeak:
+    """Theorem 2 over the box: the peak of ``|(1 - G/Gp) Q|`` over frequency and plant.
+
+    Below 1 the paper's small-gain condition holds for every plant of the box, which
+    proves each of their loops stable; at 1 or above it proves nothing, and only the exact
+    margin (:func:`~aodi.robust.margin.stability_margin`) says whether the box is stable.
+    Above a frequency ``W`` (raised until the tail's bound falls below the curve's value
+    at the nominal plant), the curve is bounded from the coefficients' balls, with
+    ``|N Dp e^(-tau s) - Np D| <= |N Dp| + |Np D|``.
+
+    Parameters
+    ----------
+    family : Family
+        An AOD-DI family (its ``Gp`` without dead time or right-half-plane zeros).
+    rtol : float, optional
+        The relative width of the bracket asked for.
+
+    Returns
+    -------
+    RobustPeak
+        ``lower <= sup |(1 - G/Gp) Q| <= upper``.
+
+    Raises
+    ------
+    ConfigError
+        If the family's controller is not such an AOD-DI design, or *rtol* is not in (0, 1).
+    """
+    from flint import arb_poly
+
+    d = family.design
+    if d is None or not d.factorisation.is_trivial:
+        raise ConfigError("worst_small_gain takes an AOD-DI family whose Gp has no dead "
+                          "time or right-half-plane zero (Theorem 2 as the paper states "
+                          "it)")  # fmt: skip
+    if not 0 < rtol < 1:
+        raise ConfigError(f"rtol must be in (0, 1), got {rtol!r}")
+    npn, dpn, nq, dq = (x.tolist() for x in (d.Gp.num, d.Gp.den, d.Q.num, d.Q.den))
+
+    def ratio(p: Mapping[str, Any], s: Any) -> tuple[Any, Any]:
+        den_g = horner(family.den(p), s)
+        top = (horner(family.num(p), s) * horner(dpn, s) * _exp(family, p, s)
+               - horner(npn, s) * den_g) * horner(nq, s)  # fmt: skip
+        return top, den_g * horner(npn, s) * horner(dq, s)
+
+    def poly(c: Any) -> Any:
+        return arb_poly(list(reversed(list(c))))
+
+    b = balls(family.box.scaled(1.0))
+    a1 = (poly(family.num(b)) * poly(dpn) * poly(nq)).coeffs()
+    a2 = (poly(npn) * poly(family.den(b)) * poly(nq)).coeffs()
+    numerator = [abs(x) + abs(y) for x, y in itertools.zip_longest(a1, a2, fillvalue=0)]
+    denominator = (poly(family.den(b)) * poly(npn) * poly(dq)).coeffs()
+    nominal = max(abs(ratio(family.box.nominal, complex(0, w))[0])
+                  / abs(ratio(family.box.nominal, complex(0, w))[1])
+                  for w in (10.0 ** (k / 20) for k in range(-100, 101)))  # fmt: skip
+    w = max(1.0, max(abs(r) for r in [*d.Gp.poles(), *d.Q.poles()]) * 10)
+    while _coefficient_tail(numerator, denominator, w) > 0.5 * nominal and w < 1e9:
+        w *= 4.0
+    tail = _coefficient_tail(numerator, denominator, w)
+    return _maximise(family, ratio, w, tail, "|(1 - G/Gp) Q|", rtol)
