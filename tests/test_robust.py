@@ -395,3 +395,63 @@ def test_theorem_2_fails_where_only_the_exact_margin_proves_the_box():
     with pytest.raises(ConfigError, match="AOD-DI family"):
         worst_small_gain(Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
                                 num=lambda p: [p["g"]], den=lambda p: [1.0, 1.0], box=box))
+
+
+def test_robust_tuning_finds_the_closed_form_filter():
+    # L = g e^(-tau s)/(eps s): every plant of the box is stable iff 1.3 * 0.08 < (pi/2) eps,
+    # eps > 0.066208; a worst-case delay margin of 0.02 s needs (pi/2) eps / 1.3 - 0.08 >=
+    # 0.02, eps >= 0.082761
+    from aodi.robust.tune import robust_tune
+
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.04, 0.05, 0.08)})
+    fam = _aodi_family(box, lambda p: p["g"], lambda p: p["tau"])
+    res = robust_tune(fam, eps_range=(0.01, 1.0), points=9, rtol=1e-2)
+    edge = 1.3 * 0.08 / (math.pi / 2)
+    assert edge <= res.eps <= edge * (1 + 1.1e-2) and res.N == 1
+    assert res.margin.lower >= 1.0 and res.bandwidth == pytest.approx(1 / res.eps)
+    res = robust_tune(fam, delay=0.02, eps_range=(0.01, 1.0), points=9, rtol=1e-2)
+    edge = (0.02 + 0.08) * 1.3 / (math.pi / 2)
+    assert edge <= res.eps <= edge * (1 + 1.1e-2)
+    assert res.delay_margin is not None and res.delay_margin.lower >= 0.02 * (1 - 1e-6)
+    with pytest.raises(ConfigError, match="no eps"):
+        robust_tune(fam, eps_range=(0.01, 0.05), points=4)
+
+
+SMALL_CAMPAIGN = """
+[plant]
+num = [2.0]
+den = [1.0, 4.0]
+delay = 0.05
+
+[primary]
+num = [2.0]
+den = [1.0, 4.0]
+
+[filter]
+eps = 0.1
+
+[uncertain.b]
+target = "num[0]"
+uniform = [1.6, 2.6]
+
+[uncertain.delay]
+uniform = [0.04, 0.08]
+"""
+
+
+def test_the_tune_command_certifies_a_filter_over_a_campaign_box(tmp_path, capsys):
+    # num[0] = 2 g: the box is the closed-form one above (g up to 1.3, tau up to 0.08)
+    from documents import assert_round_trip
+
+    from aodi.cli import main
+
+    path = tmp_path / "c.toml"
+    path.write_text(SMALL_CAMPAIGN)
+    out = tmp_path / "t.json"
+    assert main(["tune", str(path), "--robust", "-o", str(out)]) == 0
+    assert "certified stable over the box" in capsys.readouterr().out
+    doc = assert_round_trip(out.read_text(), "robust-tune")
+    edge = 1.3 * 0.08 / (math.pi / 2)
+    assert edge <= doc.result.eps <= edge * 1.011 and doc.result.margin.lower >= 1
+    assert main(["tune", str(ROOT / "examples" / "two_cart_tune.toml"), "--scale", "2"]) == 2
+    assert "belong to 'aodi tune --robust'" in capsys.readouterr().err

@@ -214,7 +214,46 @@ def _run_identify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _tune_arguments(p: argparse.ArgumentParser) -> None:
+    _file_arguments(p, "tuning (or, with --robust, campaign)", ".tune.json")
+    p.add_argument("--robust", action="store_true",
+                   help="FILE is a campaign file: the widest filter whose loop is certified "
+                   "stable over its whole [uncertain.*] box (aodi.robust)")  # fmt: skip
+    p.add_argument("--scale", type=_positive, default=1.0,
+                   help="with --robust: the scaling of the box that must be certified "
+                   "(default 1, the box as given)")  # fmt: skip
+    p.add_argument("--delay-margin", type=_positive, default=None,
+                   help="with --robust: a worst-case delay margin (s) every plant must keep")
+
+
+def _run_robust_tune(args: argparse.Namespace) -> int:
+    from .report.schema import RobustTuneDocument
+    from .report.serialize import write_json
+    from .robust import Family
+    from .robust.tune import robust_tune
+
+    family = Family.from_campaign(args.config)
+    res = robust_tune(family, required=args.scale, delay=args.delay_margin,
+                      progress=sys.stderr.isatty())  # fmt: skip
+    document = RobustTuneDocument(config=str(args.config), parameters=dict(family.box.ranges),
+                                  result=res)  # fmt: skip
+    output = args.output or args.config.with_suffix(".tune.json")
+    write_json(output, document)
+    m = res.margin
+    lines = [f"eps = {res.eps:.6g}, N = {res.N} (bandwidth {res.bandwidth:.4g} rad/s): the widest "
+             f"filter of the scan certified stable over the box scaled by {res.required:g}",
+             f"  robust stability margin in [{m.lower:.6g}, {m.upper:.6g}]"]  # fmt: skip
+    if res.delay_margin is not None:
+        d = res.delay_margin
+        lines.append(f"  worst-case delay margin in [{d.lower:.6g}, {d.upper:.6g}] s")
+    return _emit(args, document, [*lines, f"wrote {output}"])
+
+
 def _run_tune(args: argparse.Namespace) -> int:
+    if args.robust:
+        return _run_robust_tune(args)
+    if args.delay_margin is not None or args.scale != 1.0:
+        raise ConfigError("--scale and --delay-margin belong to 'aodi tune --robust'")
     from .config import load_tune_config
     from .report.schema import TuneDocument
     from .report.serialize import write_json
@@ -473,7 +512,7 @@ COMMANDS: tuple[Command, ...] = (
             description="Widest filter bandwidth such that every plant of the set keeps a stable "
             "loop with the required margin (delay margin or distance from -1). Prints the "
             "choice and writes it as JSON.",
-            arguments=lambda p: _file_arguments(p, "tuning", ".tune.json"), run=_run_tune,
+            arguments=_tune_arguments, run=_run_tune,
             epilog="aodi.config:TUNE_FORMAT"),
     Command(name="export",
             help="the digital controller for a sample time: exact sampled-data verdict and C code",

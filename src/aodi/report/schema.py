@@ -66,6 +66,7 @@ __all__ = [
     "ExportDocument",
     "FMUDocument",
     "RobustDocument",
+    "RobustTuneDocument",
     "TuneDocument",
     "decode",
     "field_types",
@@ -172,6 +173,25 @@ class RobustDocument:
     margin: Any  # aodi.robust.margin.RobustMargin
 
 
+@dataclass(frozen=True, kw_only=True)
+class RobustTuneDocument:
+    """What ``aodi tune --robust`` writes.
+
+    Attributes
+    ----------
+    config : str
+        The campaign file whose box the filter is certified over.
+    parameters : dict of str to (float, float, float)
+        The box: each parameter's ``(low, nominal, high)``.
+    result : RobustTuneResult
+        The filter and its certified margins.
+    """
+
+    config: str
+    parameters: dict[str, tuple[float, float, float]]
+    result: Any  # aodi.robust.tune.RobustTuneResult
+
+
 # The result types of the fields typed Any above (imported when a schema is first needed, so that
 # importing this module stays light; the examples' types sit above this package and are named by
 # their module, never imported by it statically).
@@ -181,6 +201,7 @@ _FIELD_TYPES: dict[tuple[type, str], str] = {
     (ExportDocument, "export"): "aodi.deploy.export:ExportResult",
     (FMUDocument, "fmu"): "aodi.deploy.fmu:FMUExport",
     (RobustDocument, "margin"): "aodi.robust.margin:RobustMargin",
+    (RobustTuneDocument, "result"): "aodi.robust.tune:RobustTuneResult",
 }
 
 
@@ -241,6 +262,8 @@ KINDS: Mapping[str, DocumentKind] = types.MappingProxyType({k.name: k for k in (
           "aodi reproduce (OUT/NAME/metrics.json)"),
     _kind("robust", "1.0", "aodi.report.schema:RobustDocument",
           "aodi robust (CONFIG.robust.json)"),
+    _kind("robust-tune", "1.0", "aodi.report.schema:RobustTuneDocument",
+          "aodi tune --robust (CONFIG.tune.json)"),
 )})  # fmt: skip
 
 

@@ -24,7 +24,7 @@ from .box import Box
 from .family import Family
 from .margin import certify, stable
 
-__all__ = ["RobustDelayMargin", "worst_delay_margin"]
+__all__ = ["RobustDelayMargin", "with_extra_delay", "worst_delay_margin"]
 
 #: The extra delay's name in the augmented family's box.
 EXTRA = "_extra_delay"
@@ -63,8 +63,21 @@ class RobustDelayMargin:
     boxes: int
 
 
-def _with_extra_delay(family: Family, d: float) -> Family:
-    """*family* with one more parameter: an extra input delay in ``[0, d]``."""
+def with_extra_delay(family: Family, d: float) -> Family:
+    """*family* with one more parameter: an extra input delay in ``[0, d]``.
+
+    Parameters
+    ----------
+    family : Family
+        The family.
+    d : float
+        The largest extra delay (s).
+
+    Returns
+    -------
+    Family
+        The family whose box has the parameter ``_extra_delay``, ``(0, 0, d)``.
+    """
     base = family.delay
     ranges = {**family.box.ranges, EXTRA: (0.0, 0.0, d)}
 
@@ -124,7 +137,7 @@ def worst_delay_margin(family: Family, *, rtol: float = 1e-3) -> RobustDelayMarg
     boxes, lower, why = first.boxes, 0.0, ""
     while math.isfinite(upper) and upper - lower > rtol * upper:
         mid = 0.5 * (lower + upper)
-        out = certify(_with_extra_delay(family, mid), 1.0)
+        out = certify(with_extra_delay(family, mid), 1.0)
         boxes += out.boxes
         if out.certified:
             lower = mid
