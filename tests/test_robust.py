@@ -441,9 +441,8 @@ uniform = [0.04, 0.08]
 
 def test_the_tune_command_certifies_a_filter_over_a_campaign_box(tmp_path, capsys):
     # num[0] = 2 g: the box is the closed-form one above (g up to 1.3, tau up to 0.08)
-    from documents import assert_round_trip
-
     from aodi.cli import main
+    from documents import assert_round_trip
 
     path = tmp_path / "c.toml"
     path.write_text(SMALL_CAMPAIGN)

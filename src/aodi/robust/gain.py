@@ -143,7 +143,7 @@ def _maximise(family: Family, ratio: Ratio, top: float, tail: float, what: str,
             break
         _, _, r, w_lo, w_hi = heapq.heappop(heap)
         name, width = widest(r, scale)
-        w_width = (w_hi - w_lo) / max(w_hi, 1e-300)
+        w_width = (w_hi - w_lo) / max(w_hi, edges[1])  # a piece [0, w]: w over the first edge
         if w_width >= width:
             w_m = 0.5 * (w_lo + w_hi)
             push(r, w_lo, w_m)

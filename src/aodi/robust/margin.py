@@ -205,11 +205,12 @@ def certify(family: Family, alpha: float) -> Exclusion:
     if not out.certified:
         return out
     boxes = out.boxes
-    todo = []
+    todo, floor = [], math.inf
     for r in pieces:
         top = _top(family, r)
         steps = range(INITIAL_PIECES + 1)
         edges = [0.0, *(top * 10.0 ** (-8 + 8 * i / INITIAL_PIECES) for i in steps)]
+        floor = min(floor, edges[1])  # a piece [0, w] is as wide as w over this
         todo += [(r, lo, hi) for lo, hi in itertools.pairwise(edges)]
     while todo:
         r, w_lo, w_hi = todo.pop()
@@ -218,7 +219,7 @@ def certify(family: Family, alpha: float) -> Exclusion:
         if not family.enclose(balls(r), s).contains(0):
             continue
         name, width = widest(r, scale)
-        w_width = (w_hi - w_lo) / max(w_hi, 1e-300)
+        w_width = (w_hi - w_lo) / max(w_hi, floor)
         if max(width, w_width) < MIN_WIDTH:
             return Exclusion(False, centre(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
         if boxes > MAX_BOXES:
