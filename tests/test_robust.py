@@ -454,3 +454,18 @@ def test_the_tune_command_certifies_a_filter_over_a_campaign_box(tmp_path, capsy
     assert edge <= doc.result.eps <= edge * 1.011 and doc.result.margin.lower >= 1
     assert main(["tune", str(ROOT / "examples" / "two_cart_tune.toml"), "--scale", "2"]) == 2
     assert "belong to 'aodi tune --robust'" in capsys.readouterr().err
+
+
+def test_an_overestimated_ball_at_zero_frequency_is_resolved_by_splitting_the_box():
+    # num = 2 (g - g + 1): the ball of g - g + 1 over g in [0, 3] is [-2, 4], so chi at w = 0
+    # (where Dc vanishes: chi(0) = num(0) Nc(0)) looks as if it could vanish until g is split
+    # (a piece [0, w] used to be split in w only); the margin is that of g = 1, g being inert
+    box = Box({"g": (0.0, 1.0, 3.0), "tau": (0.04, 0.05, 0.08)})
+    inert = _aodi_family(box, lambda p: p["g"] - p["g"] + 1.0, lambda p: p["tau"])
+    m = stability_margin(inert, rtol=1e-2)
+    # with g = 1 fixed, the boundary is tau = (pi/2) eps: tau's upper side reaches it at
+    # 0.05 + 0.03 a = 0.05 pi. The inert g, whose ball grows with the scaling, costs
+    # sub-boxes: the bracket is true and within 6 %, not to rtol (the result says so)
+    exact = (math.pi / 2 * EPS - 0.05) / 0.03
+    assert m.lower <= exact <= m.upper * (1 + 1e-7) and m.lower >= 0.94 * exact
+    assert m.certified == (m.upper - m.lower <= 1e-2 * m.upper)
