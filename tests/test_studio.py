@@ -400,3 +400,35 @@ def test_the_quick_campaign_is_the_campaigns_first_samples_and_stops_for_a_new_d
             s.quick_campaign(s.document, {"gain": {"uniform": [1.0]}}, 10)
     finally:
         s.close()
+
+
+def test_the_certify_button_brackets_the_closed_form_margin():
+    # G = g/(s + 1) e^(-tau s) around Gp = 1/(s + 1), eps = 0.1: L = g e^(-tau s)/(eps s),
+    # stable iff g tau < (pi/2) eps. The page's box "num[0] 0.8 1.3" and "delay 0.04 0.08"
+    # around the nominal g = 1, tau = 0.05: the corner reaches the boundary at
+    # (1 + 0.3 a)(0.05 + 0.03 a) = 0.05 pi
+    doc = copy.deepcopy(FIRST_ORDER)
+    doc["plant"]["delay"] = 0.05
+    s = StudioSession(doc)
+    try:
+        box = {"num_0_": {"target": "num[0]", "uniform": [0.8, 1.3]},
+               "delay": {"target": "delay", "uniform": [0.04, 0.08]}}  # fmt: skip
+        out = s.certify_box(s.document, box, rtol=1e-3)
+    finally:
+        s.close()
+    exact = max(np.roots([0.3 * 0.03, 0.3 * 0.05 + 0.03, 0.05 - math.pi / 2 * 0.1]).real)
+    assert out["lower"] <= exact <= out["upper"] * (1 + 1e-7) and out["certified"]
+    assert out["robustly_stable"] and out["omega"] == pytest.approx(
+        out["worst"]["num_0_"] / 0.1, rel=1e-3)
+    json.dumps(out, allow_nan=False)  # the page's JSON
+
+
+def test_the_certify_endpoint_answers_and_refuses_bad_input(server):
+    # L = g/(eps s) is stable for every g > 0: g's low side (1 - 0.5 a) reaches 0 at a = 2,
+    # where the integrator's mode stays at s = 0
+    status, body = _post(server, "/api/certify", {
+        "document": FIRST_ORDER, "uncertain": {"g": {"target": "num[0]", "uniform": [0.5, 2]}}})
+    assert status == 200 and body["robustly_stable"]
+    assert body["upper"] == pytest.approx(2.0, rel=1e-2) and body["omega"] == pytest.approx(0.0)
+    status, body = _post(server, "/api/certify", {"document": FIRST_ORDER, "uncertain": 3})
+    assert status == 400 and "uncertain" in body["error"]

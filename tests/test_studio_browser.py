@@ -10,12 +10,16 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 import tomllib
+from pathlib import Path
 
 import pytest
 
 from aodi.studio import StudioServer, StudioSession
+
+ROOT = Path(__file__).resolve().parents[1]
 
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -241,3 +245,26 @@ def test_bad_input_in_each_field_says_why_and_the_server_answers_the_next_edit(p
         edit(page, field, good)  # the server answers the next, valid edit
         assert page.inner_text(f"#e-{table}") == "", field
         assert page.inner_text("#v-stable .value") == "STABLE"
+
+
+def test_the_certify_button_shows_the_certified_margin_of_the_box(browser):
+    # Rohrs' campaign box (its [uncertain] tables fill the page's box): the page shows the
+    # bracket that aodi robust gives for the same file (tests/test_robust.py checks it
+    # against the campaign's unstable samples), and no console error
+    server = StudioServer(StudioSession.from_file(ROOT / "examples" / "rohrs_campaign.toml"))
+    server.start()
+    pg = browser.new_page(viewport={"width": 1500, "height": 1300})
+    try:
+        errors: list[str] = []
+        pg.on("pageerror", lambda e: errors.append(str(e)))
+        pg.goto(server.url)
+        wait_answer(pg, 0)
+        pg.click("#btn-certify")
+        pg.wait_for_function("document.getElementById('certify-result').textContent"
+                             ".startsWith('certified margin')", timeout=60_000)  # fmt: skip
+        text = pg.text_content("#certify-result")
+        lo, hi = (float(v) for v in re.search(r"\[([\d.]+), ([\d.]+)\]", text).groups())
+        assert 0.31 < lo <= hi < 0.33 and "holds unstable plants" in text and not errors
+    finally:
+        pg.close()
+        server.stop()

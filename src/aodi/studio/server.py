@@ -14,6 +14,8 @@ The API (``POST``, JSON bodies; the token in the ``X-Aodi-Token`` header):
 * ``/api/evaluate``: a document -> every verdict, curve and response;
 * ``/api/slow``: a document -> the largest stable sample time and a delayed loop's
   Theorem 3 bound (the slow verdicts, asked after the others are drawn);
+* ``/api/certify``: ``{document, uncertain}`` -> the certified robust stability margin
+  over the box (:mod:`aodi.robust`);
 * ``/api/campaign``: ``{document, uncertain, samples}`` -> P(stable) over the box (in the
   background; a newer design stops it);
 * ``/api/save``, ``/api/report``, ``/api/export``: a document -> the TOML file,
@@ -176,6 +178,10 @@ class StudioServer:
                 raise ConfigError("uncertain: give the box as {NAME: {target, uniform}}")
             return _json(s.quick_campaign(document.get("document") or {}, document["uncertain"],
                                           document.get("samples", 200)))  # fmt: skip
+        if path == "/api/certify":
+            if not isinstance(document, dict) or not isinstance(document.get("uncertain"), dict):
+                raise ConfigError("uncertain: give the box as {NAME: {target, uniform}}")
+            return _json(s.certify_box(document.get("document") or {}, document["uncertain"]))
         if path == "/api/save":
             s.resolve(document)  # only a valid design is saved
             text = document_toml(document).encode()

@@ -26,7 +26,7 @@ import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import tomli_w
@@ -36,6 +36,9 @@ from ..config import Analysis, parse_config
 from ..delay import DelayedSystem
 from ..errors import AodiError, ConfigError
 from ..summary import LoopSummary, summarize
+
+if TYPE_CHECKING:
+    from ..campaign.spec import CampaignSpec
 
 __all__ = ["DIGITAL_METHODS", "MAX_RESPONSE_POINTS", "StudioSession", "document_toml"]
 
@@ -438,7 +441,6 @@ class StudioSession:
             For a box that does not fit the campaign schema or the plant.
         """
         from ..analysis import closed_loop_stability
-        from ..campaign.spec import parse_campaign
         from ..campaign.summary import wilson
         from ..loop import ClosedLoop
 
@@ -449,11 +451,7 @@ class StudioSession:
         with self._lock:
             self._generation += 1
             generation = self._generation
-        data, _ = self._checked(document)
-        data, base = self._data_base(data)
-        spec = parse_campaign({**data, "uncertain": dict(uncertain),
-                               "campaign": {"samples": samples, "seed": 0}},
-                              self.source, str(base))  # fmt: skip
+        spec = self._box_spec(document, uncertain, samples)
         design = spec.analysis.design
         stable = failed = 0
         error = None
@@ -471,6 +469,61 @@ class StudioSession:
         return {"cancelled": False, "samples": samples, "stable": stable, "failed": failed,
                 "error": error, "p_stable": stable / judged if judged else None,
                 "ci95": list(wilson(stable, judged)) if judged else None}  # fmt: skip
+
+    def _box_spec(self, document: Mapping[str, Any], uncertain: Mapping[str, Any],
+                  samples: int) -> CampaignSpec:  # fmt: skip
+        """The campaign of the document's design over the box (seed 0)."""
+        from ..campaign.spec import parse_campaign
+
+        data, _ = self._checked(document)
+        data, base = self._data_base(data)
+        return parse_campaign({**data, "uncertain": dict(uncertain),
+                               "campaign": {"samples": samples, "seed": 0}},
+                              self.source, str(base))  # fmt: skip
+
+    def certify_box(
+        self, document: Mapping[str, Any], uncertain: Mapping[str, Any], rtol: float = 1e-2
+    ) -> dict[str, Any]:
+        """The certified robust stability margin of the design over the box (:mod:`aodi.robust`).
+
+        The box is the page's ``target lo hi`` lines, as for :meth:`quick_campaign`; the
+        document's plant is the nominal point (each value must lie in its range).
+
+        Parameters
+        ----------
+        document : mapping
+            A studio document.
+        uncertain : mapping
+            ``{NAME: {"target": ..., "uniform": [lo, hi]}, ...}``.
+        rtol : float, optional
+            The relative width of the bracket.
+
+        Returns
+        -------
+        dict
+            ``lower``, ``upper`` (None: no unstable plant found), ``omega``, ``worst``,
+            ``certified``, ``robustly_stable``, ``reason`` and ``seconds``.
+
+        Raises
+        ------
+        ConfigError
+            For a box that does not fit the plant, a plant aodi.robust cannot bound (a
+            factory), or a nominal value outside its range.
+        """
+        import time
+
+        from ..robust import stability_margin
+        from ..robust.campaign import family_from_campaign
+
+        t0 = time.perf_counter()
+        spec = self._box_spec(document, uncertain, 1)
+        with spec.analysis.limits.applied():
+            m = stability_margin(family_from_campaign(spec), rtol=rtol)
+        worst = None if m.worst is None else {k: _num(v) for k, v in m.worst.items()}
+        return {"lower": _num(m.lower), "upper": _num(m.upper),
+                "omega": None if m.omega is None else _num(m.omega), "worst": worst,
+                "certified": bool(m.certified), "robustly_stable": bool(m.robustly_stable),
+                "reason": m.reason, "seconds": time.perf_counter() - t0}  # fmt: skip
 
     def save_upload(self, name: str, content: bytes) -> str:
         """Keep an uploaded CSV (columns t, u, y) for ``primary.identify``; its reference.

@@ -381,6 +381,25 @@ function askCampaign(doc) {
   }, 600);
 }
 
+// The certified robust stability margin of the box (aodi.robust): on request, not after each edit.
+async function certifyBox() {
+  clearErrors();
+  let doc, box;
+  try { doc = readForm(); box = readBox(); }
+  catch (e) { if (e instanceof FieldError) { showError(e.message, e.input); return; } throw e; }
+  $("certify-result").textContent = "certifying the box...";
+  const r = await post("/api/certify", { document: doc, uncertain: box });
+  const body = await r.json();
+  if (!r.ok) { $("e-uncertain").textContent = body.error; $("certify-result").textContent = ""; return; }
+  const upper = body.upper === null ? "inf" : fmt(body.upper, 5);
+  const verdict = body.robustly_stable ? "every plant of the box is stable" :
+    (body.upper !== null && body.upper < 1 ? "the box holds unstable plants" : "the box is at its limit");
+  const worst = body.worst ? "; destabilising plant " + Object.entries(body.worst).map(([k, v]) => `${k} = ${fmt(v, 5)}`).join(", ") +
+    (body.omega === null ? "" : ` (a mode on the axis at ${fmt(body.omega, 4)} rad/s)`) : "";
+  $("certify-result").textContent = `certified margin in [${fmt(body.lower, 5)}, ${upper}]: ${verdict}${worst}; ` +
+    `${body.seconds.toFixed(1)} s` + (body.certified ? "" : ` (not to its tolerance: ${body.reason})`);
+}
+
 async function download(path, fallbackName) {
   clearErrors();
   let doc;
@@ -709,6 +728,7 @@ async function start() {
   $("save").addEventListener("click", () => download("/api/save", "design.toml"));
   $("report").addEventListener("click", () => download("/api/report", "report.html"));
   $("export").addEventListener("click", () => download("/api/export", "aodi_ctrl.zip"));
+  $("btn-certify").addEventListener("click", certifyBox);
   schedule();
   // the plots exist after the first answer; hook the drags then
   const hook = setInterval(() => {
