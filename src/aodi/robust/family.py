@@ -39,8 +39,10 @@ Coefficients = Callable[[Mapping[str, Any]], Sequence[Any]]
 
 
 def _listed(value: Any) -> list[Any]:
-    """A coefficient list, or a delay as a list of one."""
-    return list(value) if isinstance(value, list | tuple) else [value]
+    """A coefficient list, a matrix's entries, or a delay as a list of one."""
+    if isinstance(value, list | tuple):
+        return [x for v in value for x in _listed(v)]
+    return [value]
 
 
 @dataclass(frozen=True, init=False)
@@ -137,19 +139,20 @@ class Family:
 
         return family_from_campaign(path)
 
-    def _check_balls(self) -> None:
+    def _check_balls(self, functions: Sequence[tuple[str, Any]] | None = None) -> None:
         """Refuse, by name, functions that do not evaluate faithfully on balls: each value
         on the whole box's balls must hold the values at its vertices and centre (a
         ``math.exp`` or numpy call turns a ball into one number; a branch picks one side)."""
         from flint import arb
 
+        named = functions or (("num", self.num), ("den", self.den), ("delay", self.delay))
         ranges = self.box.ranges
         balls = {n: arb(lo).union(arb(hi)) for n, (lo, _, hi) in ranges.items()}
         sides = [(lo, hi) for lo, _, hi in ranges.values()]
         corners = itertools.islice(itertools.product(*sides), 16)
         points = [{n: 0.5 * (lo + hi) for n, (lo, _, hi) in ranges.items()}]
         points += [dict(zip(ranges, c, strict=True)) for c in corners]
-        for name, f in (("num", self.num), ("den", self.den), ("delay", self.delay)):
+        for name, f in named:
             if f is None:
                 continue
             try:
@@ -202,6 +205,58 @@ class Family:
         """
         G = self.plant(p)
         return ClosedLoop(self.design, G) if self.design is not None else Loop(self.K, G)
+
+    def leading(self, p: Mapping[str, Any]) -> Any:
+        """The leading coefficient of ``den(p) Dc`` in ``s`` (a ball on balls): where it
+        vanishes, a mode goes through infinity.
+
+        Parameters
+        ----------
+        p : mapping of str to flint.arb
+            The parameters' balls.
+
+        Returns
+        -------
+        flint.arb
+            The coefficient's ball.
+        """
+        from flint import arb
+
+        return arb(self.den(p)[0] * self.parts[1][0])
+
+    def tail_frequency(self, p: Mapping[str, Any]) -> float:
+        """``W`` with ``|den Dc (j w)| > |num Nc (j w)|`` for ``w >= W`` and every plant of the
+        balls *p*: ``|a_n| w > sum_{k<n} (|a_k| + |b_k|)`` for ``w >= 1`` suffices.
+
+        Parameters
+        ----------
+        p : mapping of str to flint.arb
+            The parameters' balls (a sub-box whose leading coefficient keeps off 0).
+
+        Returns
+        -------
+        float
+            The frequency (rad/s).
+
+        Raises
+        ------
+        ConfigError
+            If ``num Nc`` can reach the degree of ``den Dc`` (a neutral loop).
+        """
+        from flint import arb, arb_poly
+
+        nc, dc = self.parts
+        ca = (arb_poly(list(reversed(self.den(p)))) * arb_poly(list(reversed(dc)))).coeffs()
+        cb = (arb_poly(list(reversed(self.num(p)))) * arb_poly(list(reversed(nc)))).coeffs()
+        n = len(ca) - 1
+        if len(cb) > n:
+            raise ConfigError("num(p) Nc can reach the degree of den(p) Dc in the box: the loop "
+                              "is not strictly proper there (a neutral family), which "
+                              "aodi.robust does not certify")  # fmt: skip
+        rest = arb(0)
+        for k in range(n):
+            rest += abs(ca[k]) + (abs(cb[k]) if k < len(cb) else 0)  # |b_k| = 0 from deg B on
+        return max(1.0, float((rest / abs(ca[n]).lower()).upper()) * (1 + 1e-12))
 
     def enclose(self, p: Mapping[str, Any], s: Any) -> Any:
         """``chi(s, p)`` for balls *p* (a sub-box) and *s* (a frequency interval, ``j w``).

@@ -117,15 +117,11 @@ class Exclusion:
 
 
 def _leading(family: Family, p: Mapping[str, Any]) -> Any:
-    """The leading coefficient of ``den(p) Dc`` (a ball for balls *p*, a float for floats)."""
-    from flint import arb
-
-    lead = family.den(p)[0] * family.parts[1][0]
-    return lead if isinstance(lead, float | int) and not _has_ball(p) else arb(lead)
-
-
-def _has_ball(p: Mapping[str, Any]) -> bool:
-    return any(not isinstance(v, float | int) for v in p.values())
+    """The leading coefficient of ``chi`` in ``s`` (:meth:`Family.leading`); a float at a
+    point."""
+    if not any(not isinstance(v, float | int) for v in p.values()):
+        return float(family.leading(p).mid())
+    return family.leading(p)
 
 
 def _lead_boxes(
@@ -145,28 +141,6 @@ def _lead_boxes(
                                   "leading coefficient of den(p) Dc vanishes)")  # fmt: skip
         todo += halves(r, name)
     return done, Exclusion(True, None, boxes)
-
-
-def _top(family: Family, ranges: Mapping[str, tuple[float, float]]) -> float:
-    """``W`` with ``|den Dc (j w)| > |num Nc (j w)|`` for ``w >= W`` and every plant of *ranges*:
-    ``|a_n| w > sum_{k<n} (|a_k| + |b_k|)`` for ``w >= 1`` suffices (coefficient balls)."""
-    from flint import arb, arb_poly
-
-    p = balls(ranges)
-    nc, dc = family.parts
-    a = arb_poly(list(reversed(family.den(p)))) * arb_poly(list(reversed(dc)))
-    b = arb_poly(list(reversed(family.num(p)))) * arb_poly(list(reversed(nc)))
-    ca, cb = a.coeffs(), b.coeffs()
-    n = len(ca) - 1
-    if len(cb) > n:
-        raise ConfigError("num(p) Nc can reach the degree of den(p) Dc in the box: the loop is "
-                          "not strictly proper there (a neutral family), which aodi.robust does "
-                          "not certify")  # fmt: skip
-    rest = arb(0)
-    for k in range(n):
-        rest += abs(ca[k]) + (abs(cb[k]) if k < len(cb) else 0)  # |b_k| = 0 from deg B on
-    lead = abs(ca[n]).lower()
-    return max(1.0, float((rest / lead).upper()) * (1 + 1e-12))
 
 
 def certify(family: Family, alpha: float) -> Exclusion:
@@ -207,7 +181,7 @@ def certify(family: Family, alpha: float) -> Exclusion:
     boxes = out.boxes
     todo, floor = [], math.inf
     for r in pieces:
-        top = _top(family, r)
+        top = family.tail_frequency(balls(r))
         steps = range(INITIAL_PIECES + 1)
         edges = [0.0, *(top * 10.0 ** (-8 + 8 * i / INITIAL_PIECES) for i in steps)]
         floor = min(floor, edges[1])  # a piece [0, w] is as wide as w over this
@@ -292,7 +266,7 @@ def _omega(family: Family, p: Mapping[str, float]) -> float:
     infinity, where the leading coefficient vanishes): the rightmost mode of the plant a
     millionth of the way further from the nominal one, clear of the axis."""
     lead = abs(float(_leading(family, p)))
-    scale = max(abs(float(c)) for c in family.den(p))
+    scale = 1.0 if family.den is None else max(abs(float(c)) for c in family.den(p))
     if lead <= 1e-9 * scale:
         return math.inf
     nom = family.box.nominal
