@@ -16,15 +16,37 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from ..campaign.spec import CampaignSpec, Uncertain, load_campaign
 from ..config import PlantSpec
+from ..controller import AODIDesign
 from ..errors import ConfigError
 from .box import Box
-from .family import Family
 
-__all__ = ["family_from_campaign"]
+__all__ = ["CampaignParts", "campaign_parts"]
+
+
+class CampaignParts(NamedTuple):
+    """What a family of a campaign file is made of (:meth:`aodi.robust.Family.from_campaign`).
+
+    Attributes
+    ----------
+    design : AODIDesign
+        The file's design.
+    num, den : callable
+        ``p -> coefficients`` of the plant, in plain arithmetic.
+    delay : callable or None
+        ``p -> the plant's delay``.
+    box : Box
+        The ``[uncertain.*]`` ranges around the file's plant.
+    """
+
+    design: AODIDesign
+    num: Callable[[Mapping[str, Any]], list[Any]]
+    den: Callable[[Mapping[str, Any]], list[Any]]
+    delay: Callable[[Mapping[str, Any]], Any] | None
+    box: Box
 
 _TARGET = re.compile(r"^(num|den|zeros|poles)\[(\d+)\](?:\.(re|im))?$")
 
@@ -125,8 +147,8 @@ def _nominal(plant: PlantSpec, target: str) -> float:
     return float(v[0] if part == "re" else v[1])
 
 
-def family_from_campaign(source: str | Path | CampaignSpec) -> Family:
-    """The family of a campaign file: its design around the plants of its uncertainty box.
+def campaign_parts(source: str | Path | CampaignSpec) -> CampaignParts:
+    """The parts of a campaign file's family: its design and the plants of its box.
 
     Parameters
     ----------
@@ -135,8 +157,8 @@ def family_from_campaign(source: str | Path | CampaignSpec) -> Family:
 
     Returns
     -------
-    Family
-        The file's design, its plant as the nominal point, its ``[uncertain.*]`` ranges.
+    CampaignParts
+        The file's design, the plant's functions, the box around the file's plant.
 
     Raises
     ------
@@ -178,7 +200,7 @@ def family_from_campaign(source: str | Path | CampaignSpec) -> Family:
         delay = lambda p: p[delay_name]  # noqa: E731
     else:
         delay = None if fixed_delay == 0.0 else (lambda p: fixed_delay)
-    return Family(spec.analysis.design, num=num, den=den, delay=delay, box=box)
+    return CampaignParts(spec.analysis.design, num, den, delay, box)
 
 
 def _coefficients(

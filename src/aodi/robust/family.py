@@ -26,12 +26,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..campaign.spec import CampaignSpec
 from ..controller import AODIDesign, Controller
 from ..errors import ConfigError, ModelError
 from ..loop import ClosedLoop, Loop
 from ..models import TransferFunction
 from ._pieces import horner
 from .box import Box
+from .campaign import campaign_parts
 
 __all__ = ["Family"]
 
@@ -121,23 +123,28 @@ class Family:
                               "neutral family, which aodi.robust does not certify")  # fmt: skip
 
     @classmethod
-    def from_campaign(cls, path: str | Path) -> Family:
-        """The family of a campaign file (:func:`aodi.robust.campaign.family_from_campaign`).
+    def from_campaign(cls, source: str | Path | CampaignSpec) -> Family:
+        """The family of a campaign file (:func:`aodi.robust.campaign.campaign_parts`).
 
         Parameters
         ----------
-        path : str or Path
-            The campaign file: its design, its plant as the nominal point and its
-            ``[uncertain.*]`` tables as the box.
+        source : str, Path or CampaignSpec
+            The campaign file, or its specification: its design, its plant as the nominal
+            point and its ``[uncertain.*]`` tables as the box.
 
         Returns
         -------
         Family
             The family.
-        """
-        from .campaign import family_from_campaign
 
-        return family_from_campaign(path)
+        Raises
+        ------
+        ConfigError
+            For a plant or a distribution that cannot be bounded (see
+            :mod:`aodi.robust.campaign`).
+        """
+        parts = campaign_parts(source)
+        return cls(parts.design, num=parts.num, den=parts.den, delay=parts.delay, box=parts.box)
 
     def _check_balls(self, functions: Sequence[tuple[str, Any]] | None = None) -> None:
         """Refuse, by name, functions that do not evaluate faithfully on balls: each value

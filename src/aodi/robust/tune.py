@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,6 +77,28 @@ def _feasible(family: Family, required: float, delay: float | None) -> bool:
     # the extra delay's range is scaled with the box: (0, 0, delay / required) reaches delay
     target = family if delay is None else with_extra_delay(family, delay / required)
     return certify(target, required).certified
+
+
+def _smallest_feasible(
+    feasible: Callable[[float], bool], grid: np.ndarray, rtol: float, progress: bool
+) -> float | None:
+    """The first feasible point of *grid*, bisected (geometrically) against the infeasible
+    one before it to relative width *rtol*; None if no point is feasible."""
+    with tqdm(total=grid.size, desc="robust tune", unit="eps", disable=not progress,
+              file=sys.stderr) as bar:  # fmt: skip
+        first = None
+        for k, eps in enumerate(grid):
+            bar.update(1)
+            if feasible(float(eps)):
+                first = k
+                break
+    if first is None:
+        return None
+    good, bad = float(grid[first]), float(grid[first - 1]) if first > 0 else None
+    while bad is not None and good - bad > rtol * good:
+        mid = math.sqrt(good * bad)
+        good, bad = (mid, bad) if feasible(mid) else (good, mid)
+    return good
 
 
 def robust_tune(
@@ -140,23 +163,11 @@ def robust_tune(
         scanned.append((eps, ok))
         return ok
 
-    grid = np.geomspace(lo, hi, points)
-    with tqdm(total=points, desc="robust tune", unit="eps", disable=not progress,
-              file=sys.stderr) as bar:  # fmt: skip
-        first = None
-        for k, eps in enumerate(grid):
-            bar.update(1)
-            if feasible(float(eps)):
-                first = k
-                break
-    if first is None:
+    good = _smallest_feasible(feasible, np.geomspace(lo, hi, points), rtol, progress)
+    if good is None:
         raise ConfigError(f"no eps in [{lo:g}, {hi:g}] keeps the box certified stable at "
                           f"scaling {required:g}" + (f" with a {delay:g} s delay margin"
                                                      if delay is not None else ""))  # fmt: skip
-    good, bad = float(grid[first]), float(grid[first - 1]) if first > 0 else None
-    while bad is not None and good - bad > rtol * good:
-        mid = math.sqrt(good * bad)
-        good, bad = (mid, bad) if feasible(mid) else (good, mid)
     best = _with_design(family, AODIDesign.from_eps(gp, good, n))
     return RobustTuneResult(
         eps=good, N=n, bandwidth=filter_bandwidth(good, n), required=required,

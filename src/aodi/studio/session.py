@@ -512,13 +512,12 @@ class StudioSession:
         """
         import time
 
-        from ..robust import stability_margin
-        from ..robust.campaign import family_from_campaign
+        from ..robust import Family, stability_margin
 
         t0 = time.perf_counter()
         spec = self._box_spec(document, uncertain, 1)
         with spec.analysis.limits.applied():
-            m = stability_margin(family_from_campaign(spec), rtol=rtol)
+            m = stability_margin(Family.from_campaign(spec), rtol=rtol)
         worst = None if m.worst is None else {k: _num(v) for k, v in m.worst.items()}
         return {"lower": _num(m.lower), "upper": _num(m.upper),
                 "omega": None if m.omega is None else _num(m.omega), "worst": worst,
