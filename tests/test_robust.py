@@ -469,3 +469,18 @@ def test_an_overestimated_ball_at_zero_frequency_is_resolved_by_splitting_the_bo
     exact = (math.pi / 2 * EPS - 0.05) / 0.03
     assert m.lower <= exact <= m.upper * (1 + 1e-7) and m.lower >= 0.94 * exact
     assert m.certified == (m.upper - m.lower <= 1e-2 * m.upper)
+
+
+def test_the_sub_boxes_on_a_dask_cluster_give_the_same_bracket():
+    # the exclusions on two local worker processes (the starting pieces dealt round, one
+    # task each): the same certified bracket as in this process, around the closed form
+    from aodi.campaign.run import dask_client
+
+    box = Box({"g": (0.8, 1.0, 1.3), "tau": (0.04, 0.05, 0.08)})
+    fam = _aodi_family(box, lambda p: p["g"], lambda p: p["tau"])
+    exact = max(np.roots([0.3 * 0.03, 0.3 * 0.05 + 0.03, 0.05 - math.pi / 2 * EPS]).real)
+    with dask_client(2, None) as client:
+        m = stability_margin(fam, rtol=1e-3, client=client)
+    _bracketed(m, exact, 1e-3)
+    local = stability_margin(fam, rtol=1e-3)
+    assert abs(m.lower - local.lower) <= 1e-3 * local.upper and m.worst is not None

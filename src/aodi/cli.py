@@ -400,6 +400,9 @@ def _robust_arguments(p: argparse.ArgumentParser) -> None:
                    help="also write a report into this folder: the certified boundary over "
                    "the two most influential parameters, report.md, report.html, "
                    "robust.json")  # fmt: skip
+    p.add_argument("--workers", type=int, default=1,
+                   help="local worker processes for the sub-boxes (default 1: this process)")
+    p.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler")
 
 
 def _run_robust(args: argparse.Namespace) -> int:
@@ -410,8 +413,17 @@ def _run_robust(args: argparse.Namespace) -> int:
 
     if not args.rtol < 1:
         raise ConfigError(f"--rtol must be below 1, got {args.rtol:g}")
+    if args.workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     family = Family.from_campaign(args.config)
-    margin = stability_margin(family, rtol=args.rtol, progress=sys.stderr.isatty())
+    if args.workers > 1 or args.scheduler is not None:
+        from .campaign.run import dask_client
+
+        with dask_client(args.workers, args.scheduler) as client:
+            margin = stability_margin(family, rtol=args.rtol, progress=sys.stderr.isatty(),
+                                      client=client)  # fmt: skip
+    else:
+        margin = stability_margin(family, rtol=args.rtol, progress=sys.stderr.isatty())
     document = RobustDocument(config=str(args.config), parameters=dict(family.box.ranges),
                               margin=margin)  # fmt: skip
     tail = []

@@ -26,8 +26,10 @@ import shutil
 import sys
 import time
 from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pyarrow as pa
 import pyarrow.feather as feather
@@ -38,7 +40,15 @@ from ..errors import ConfigError, DocumentError
 from .evaluate import TABLE_SCHEMA, SampleRow, evaluate_chunk, evaluate_nominal, row_schema
 from .spec import CampaignSpec
 
-__all__ = ["RunInfo", "read_nominal", "read_table", "rows_of", "run_campaign", "table_schema"]
+__all__ = [
+    "RunInfo",
+    "dask_client",
+    "read_nominal",
+    "read_table",
+    "rows_of",
+    "run_campaign",
+    "table_schema",
+]
 
 _PART = re.compile(r"^part-(\d+)-(\d+)\.parquet$")
 MANIFEST = "manifest.json"
@@ -164,9 +174,27 @@ def _one_thread() -> None:
     threadpool_limits(1)
 
 
-def _run_dask(spec: CampaignSpec, chunks: list[list[int]], parts: Path, bar: tqdm,
-              workers: int, scheduler: str | None) -> None:  # fmt: skip
-    from dask.distributed import Client, LocalCluster, as_completed
+@contextmanager
+def dask_client(workers: int, scheduler: str | None) -> Iterator[Any]:
+    """A ``dask.distributed`` client: a local cluster of *workers* processes, or *scheduler*.
+
+    Each worker computes on one thread (numba and BLAS too: the tasks are the parallel
+    unit); the local cluster's statistical profiler is off. Closed, with its cluster, when
+    the block ends.
+
+    Parameters
+    ----------
+    workers : int
+        Local worker processes (ignored with *scheduler*).
+    scheduler : str or None
+        ``tcp://HOST:PORT`` of a running scheduler.
+
+    Yields
+    ------
+    dask.distributed.Client
+        The client.
+    """
+    from dask.distributed import Client, LocalCluster
 
     cluster = None
     if scheduler is None:
@@ -181,20 +209,27 @@ def _run_dask(spec: CampaignSpec, chunks: list[list[int]], parts: Path, bar: tqd
     else:
         client = Client(scheduler, timeout=30)
     try:
-        # every worker process: compiled batches on one thread (the tasks are the parallel
-        # unit), and one copy of the specification, kept for all its chunks (with the
-        # design's realisations cached on it) instead of one unpickled per task
         client.run(_one_thread)
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _run_dask(spec: CampaignSpec, chunks: list[list[int]], parts: Path, bar: tqdm,
+              workers: int, scheduler: str | None) -> None:  # fmt: skip
+    from dask.distributed import as_completed
+
+    with dask_client(workers, scheduler) as client:
+        # one copy of the specification a worker, kept for all its chunks (with the
+        # design's realisations cached on it) instead of one unpickled per task
         shared = client.scatter(spec, broadcast=True)
         futures = [client.submit(evaluate_chunk, shared, chunk, pure=False) for chunk in chunks]
         for fut in as_completed(futures):
             rows = fut.result()
             _write_part(parts, spec, rows)
             bar.update(len(rows))
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def run_campaign(

@@ -143,7 +143,7 @@ def _lead_boxes(
     return done, Exclusion(True, None, boxes)
 
 
-def certify(family: Family, alpha: float) -> Exclusion:
+def certify(family: Family, alpha: float, *, client: Any = None) -> Exclusion:
     """Whether every plant of the box scaled by *alpha* keeps the loop's modes off the axis
     and away from infinity (the zero exclusion of the module docstring).
 
@@ -156,6 +156,9 @@ def certify(family: Family, alpha: float) -> Exclusion:
         The controller and the plants.
     alpha : float
         The scaling of the box.
+    client : dask.distributed.Client, optional
+        Where the pieces are excluded (the starting pieces in chunks, one task each; the
+        sub-box budget split between them); in this process without it.
 
     Returns
     -------
@@ -167,18 +170,15 @@ def certify(family: Family, alpha: float) -> Exclusion:
     ConfigError
         If the delay can be negative in the scaled box.
     """
-    from flint import acb, arb
-
     ranges = family.box.scaled(alpha)
     scale = {n: max(hi - lo, 1e-300) for n, (lo, hi) in family.box.scaled(1.0).items()}
-    tau = None if family.delay is None else arb(family.delay(balls(ranges)))
+    tau = None if family.delay is None else _as_ball(family.delay(balls(ranges)))
     if tau is not None and float(tau.lower()) < -1e-8 * max(float(tau.upper()), 1e-300):
         raise ConfigError(f"the plant's delay can be negative in the box scaled by {alpha:g}; "
                           "narrow the delay's range")  # fmt: skip
     pieces, out = _lead_boxes(family, ranges, scale)
     if not out.certified:
         return out
-    boxes = out.boxes
     todo, floor = [], math.inf
     for r in pieces:
         top = family.tail_frequency(balls(r))
@@ -186,6 +186,41 @@ def certify(family: Family, alpha: float) -> Exclusion:
         edges = [0.0, *(top * 10.0 ** (-8 + 8 * i / INITIAL_PIECES) for i in steps)]
         floor = min(floor, edges[1])  # a piece [0, w] is as wide as w over this
         todo += [(r, lo, hi) for lo, hi in itertools.pairwise(edges)]
+    if client is None:
+        found = _exclude(family, todo, scale, floor, MAX_BOXES)
+        return Exclusion(found.certified, found.candidate, out.boxes + found.boxes, found.why)
+    chunks = [todo[k::CHUNKS] for k in range(CHUNKS) if todo[k::CHUNKS]]
+    shared = client.scatter(family, broadcast=True, hash=False)  # a key of its own each call
+    futures = [client.submit(_exclude, shared, c, scale, floor, MAX_BOXES // len(chunks),
+                             pure=False) for c in chunks]  # fmt: skip
+    results = client.gather(futures)
+    boxes = out.boxes + sum(r.boxes for r in results)
+    failed = next((r for r in results if not r.certified), None)
+    if failed is None:
+        return Exclusion(True, None, boxes)
+    return Exclusion(False, failed.candidate, boxes, failed.why)
+
+
+#: A certification on Dask goes out in this many tasks (the starting pieces dealt round).
+CHUNKS = 16
+
+
+def _as_ball(x: Any) -> Any:
+    """*x* as a python-flint ball (a float, or a ball already)."""
+    from flint import arb
+
+    return arb(x)
+
+
+def _exclude(family: Family, todo: list[tuple[Ranges, float, float]],
+             scale: Mapping[str, float], floor: float, budget: int) -> Exclusion:  # fmt: skip
+    """Branch and bound on *todo* (sub-boxes with frequency intervals): every piece split
+    until ``chi``'s ball leaves out 0, or the pieces grow narrower than MIN_WIDTH, or more
+    than *budget* are evaluated."""
+    from flint import acb, arb
+
+    boxes = 0
+    todo = list(todo)
     while todo:
         r, w_lo, w_hi = todo.pop()
         boxes += 1
@@ -196,8 +231,8 @@ def certify(family: Family, alpha: float) -> Exclusion:
         w_width = (w_hi - w_lo) / max(w_hi, floor)
         if max(width, w_width) < MIN_WIDTH:
             return Exclusion(False, centre(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
-        if boxes > MAX_BOXES:
-            return Exclusion(False, centre(r), boxes, f"more than {MAX_BOXES} sub-boxes")
+        if boxes > budget:
+            return Exclusion(False, centre(r), boxes, f"more than {budget} sub-boxes")
         if w_width >= width:
             w_m = 0.5 * (w_lo + w_hi)
             todo += [(r, w_lo, w_m), (r, w_m, w_hi)]
@@ -295,7 +330,12 @@ def _delay_cap(family: Family, top: float) -> float:
 
 
 def stability_margin(
-    family: Family, *, rtol: float = 1e-4, progress: bool = False, max_scaling: float = MAX_ALPHA
+    family: Family,
+    *,
+    rtol: float = 1e-4,
+    progress: bool = False,
+    max_scaling: float = MAX_ALPHA,
+    client: Any = None,
 ) -> RobustMargin:
     """The robust stability margin of *family*, certified to a relative width *rtol*.
 
@@ -311,6 +351,8 @@ def stability_margin(
         Show a progress bar on stderr: the scalings tried, the bracket, the sub-boxes.
     max_scaling : float, optional
         The largest scaling searched (a margin beyond it is reported as at least it).
+    client : dask.distributed.Client, optional
+        Where the exclusions run (:func:`certify`); in this process without it.
 
     Returns
     -------
@@ -331,10 +373,10 @@ def stability_margin(
                             boxes=0)  # fmt: skip
     with tqdm(desc="robust margin", unit="scaling", disable=not progress,
               file=sys.stderr) as bar:  # fmt: skip
-        return _bracket(family, rtol, bar, max_scaling)
+        return _bracket(family, rtol, bar, max_scaling, client)
 
 
-def _bracket(family: Family, rtol: float, bar: Any, top: float) -> RobustMargin:
+def _bracket(family: Family, rtol: float, bar: Any, top: float, client: Any) -> RobustMargin:
     """:func:`stability_margin`'s search, reporting each scaling tried to *bar*."""
 
     def tried(out: Exclusion) -> Exclusion:
@@ -346,7 +388,7 @@ def _bracket(family: Family, rtol: float, bar: Any, top: float) -> RobustMargin:
     cap = _delay_cap(family, top)
     alpha = min(1.0, cap)
     while alpha <= cap:  # the first scaling that fails, doubling from 1
-        out = tried(certify(family, alpha))
+        out = tried(certify(family, alpha, client=client))
         boxes += out.boxes
         if out.certified:
             lower = alpha
@@ -364,7 +406,7 @@ def _bracket(family: Family, rtol: float, bar: Any, top: float) -> RobustMargin:
         upper = family.box.distance(worst)
     while worst is not None and upper - lower > rtol * upper:
         mid = 0.5 * (lower + upper)
-        out = tried(certify(family, mid))
+        out = tried(certify(family, mid, client=client))
         boxes += out.boxes
         if out.certified:
             lower = mid
