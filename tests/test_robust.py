@@ -8,6 +8,7 @@ scaling), a time constant's range reaching 0.
 from __future__ import annotations
 
 import itertools
+import json
 import math
 from pathlib import Path
 
@@ -210,7 +211,7 @@ def test_a_campaign_family_is_the_campaigns_own_plants():
         assert np.allclose(ours, theirs, rtol=1e-12, atol=0)
 
 
-def test_rohrs_campaign_unstable_samples_lie_outside_the_certified_box():
+def test_rohrs_campaign_unstable_samples_lie_outside_the_certified_box(tmp_path, capsys):
     # the margin of the shipped campaign is below 1 (its samples include unstable plants);
     # every unstable sample of the campaign lies outside the box scaled by the lower bound,
     # and the destabilising plant sits on the bracket's upper end
@@ -221,10 +222,28 @@ def test_rohrs_campaign_unstable_samples_lie_outside_the_certified_box():
     m = stability_margin(fam, rtol=1e-3)
     assert m.certified and not m.robustly_stable and 0 < m.lower <= m.upper < 1
     assert fam.box.distance(m.worst) == pytest.approx(m.upper, rel=1e-12)
-    rows = evaluate_chunk(load_campaign(ROHRS), range(60))
+    spec = load_campaign(ROHRS)
+    rows = evaluate_chunk(spec, range(60))
     unstable = [r for r in rows if r.stable is False]
     assert unstable  # the box does hold unstable plants
     assert all(fam.box.distance(r.parameters) > m.lower for r in unstable)
+    # the destabilising plant, written as an analysis file, is not stable for aodi analyze;
+    # a thousandth of the way back to the nominal plant, it is
+    from aodi.campaign.summary import analysis_file
+    from aodi.cli import main
+
+    nom = fam.box.nominal
+    path = tmp_path / "worst.toml"
+    path.write_text(analysis_file(spec, m.worst, ["on the boundary"]))
+    assert main(["analyze", str(path), "-o", str(tmp_path / "a.json")]) == 2
+    assert "within rounding of the line" in capsys.readouterr().err  # a mode on the axis
+    for t, expected in ((1e-6, False), (-0.1, True)):  # just beyond, and a tenth back inside
+        point = {n: m.worst[n] + t * (m.worst[n] - nom[n]) for n in nom}
+        path.write_text(analysis_file(spec, point, ["test"]))
+        assert main(["analyze", str(path), "-o", str(tmp_path / "a.json")]) == 0
+        data = json.loads((tmp_path / "a.json").read_text())
+        assert data["summary"]["stability"]["stable"] is expected
+    capsys.readouterr()
 
 
 def test_the_robust_command_writes_a_document_and_refuses_what_it_cannot_certify(tmp_path, capsys):

@@ -431,8 +431,22 @@ def _run_robust(args: argparse.Namespace) -> int:
         from .report.robust import write_robust_report
         from .robust.boundary import stability_boundary
 
-        write_robust_report(document, stability_boundary(family), args.out)
-        tail.append(f"wrote {args.out}/ (report.html, report.md, boundary figure, robust.json)")
+        worst = None
+        if margin.worst is not None:
+            from .campaign import load_campaign
+            from .campaign.summary import analysis_file
+
+            nom = family.box.nominal  # a millionth beyond the boundary: clearly unstable
+            beyond = {n: v + 1e-6 * (v - nom[n]) for n, v in margin.worst.items()}
+            values = ", ".join(f"{n} = {v!r}" for n, v in margin.worst.items())
+            worst = analysis_file(load_campaign(args.config), beyond, [
+                f"The destabilising plant of aodi robust on {args.config}, a millionth of",
+                "the way beyond the boundary, where its loop has a mode on the axis:",
+                f"  {values}",
+            ])  # fmt: skip
+        write_robust_report(document, stability_boundary(family), args.out, worst=worst)
+        tail.append(f"wrote {args.out}/ (report.html, report.md, boundary figure, robust.json"
+                    + (", worst.toml" if worst else "") + ")")
     output = args.output or (args.out / "robust.json" if args.out else
                              args.config.with_suffix(".robust.json"))  # fmt: skip
     write_json(output, document)

@@ -10,6 +10,7 @@ rows (the spaghetti plot's responses too): nothing is simulated again.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,7 +22,14 @@ from .evaluate import METRICS, SampleRow
 from .run import RunInfo, rows_of
 from .spec import CampaignSpec
 
-__all__ = ["CampaignSummary", "influence", "summarize_campaign", "wilson", "worst_analysis_file"]
+__all__ = [
+    "CampaignSummary",
+    "analysis_file",
+    "influence",
+    "summarize_campaign",
+    "wilson",
+    "worst_analysis_file",
+]
 
 #: Two-sided 95 % normal quantile.
 Z95 = 1.959963984540054
@@ -214,14 +222,32 @@ def worst_analysis_file(spec: CampaignSpec, worst: SampleRow) -> str:
     str
         The TOML text.
     """
-    plant = spec.plant_spec(worst.parameters)
+    values = ", ".join(f"{n} = {v!r}" for n, v in worst.parameters.items())
+    return analysis_file(spec, worst.parameters, [
+        f"The worst sample ({worst.sample}) of the campaign {spec.source}:",
+        f"  {values}",
+        f"  stable = {worst.stable}, small-gain peak = {worst.small_gain_peak}",
+    ])  # fmt: skip
+
+
+def analysis_file(spec: CampaignSpec, parameters: Mapping[str, float], header: list[str]) -> str:
+    """The campaign's analysis with the plant at *parameters*, a TOML file for ``aodi analyze``.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    parameters : mapping of str to float
+        A value for each uncertain parameter.
+    header : list of str
+        Comment lines put first (without the ``#``).
+
+    Returns
+    -------
+    str
+        The TOML text.
+    """
+    plant = spec.plant_spec(parameters)
     config = spec.config.model_copy(update={"plant": plant})
     doc = config.model_dump(exclude_none=True, exclude_defaults=False)
-    values = ", ".join(f"{n} = {v!r}" for n, v in worst.parameters.items())
-    lines = [
-        f"# The worst sample ({worst.sample}) of the campaign {spec.source}:",
-        f"#   {values}",
-        f"#   stable = {worst.stable}, small-gain peak = {worst.small_gain_peak}",
-        "",
-    ]
-    return "\n".join(lines) + tomli_w.dumps(doc)
+    return "".join(f"# {line}\n" for line in header) + "\n" + tomli_w.dumps(doc)

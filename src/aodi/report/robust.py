@@ -64,7 +64,9 @@ def robust_document(document: RobustDocument, boundary: Boundary) -> Document:
     return doc
 
 
-def write_robust_report(document: RobustDocument, boundary: Boundary, out: Path) -> list[Path]:
+def write_robust_report(
+    document: RobustDocument, boundary: Boundary, out: Path, *, worst: str | None = None
+) -> list[Path]:
     """Write ``boundary.png``/``.svg``, ``report.md``, ``report.html`` and ``robust.json``.
 
     Parameters
@@ -75,6 +77,9 @@ def write_robust_report(document: RobustDocument, boundary: Boundary, out: Path)
         The rays' brackets over two parameters.
     out : Path
         The folder.
+    worst : str, optional
+        The destabilising plant as an analysis file (``worst.toml``: ``aodi analyze``
+        reproduces its verdict).
 
     Returns
     -------
@@ -84,4 +89,5 @@ def write_robust_report(document: RobustDocument, boundary: Boundary, out: Path)
     fig = plotting.plot_robust_boundary(boundary, document.parameters, document.margin)
     return write_report(out, figures={"boundary": fig},
                         document=robust_document(document, boundary),
-                        data=("robust.json", document))  # fmt: skip
+                        data=("robust.json", document),
+                        texts=None if worst is None else {"worst.toml": worst})  # fmt: skip
