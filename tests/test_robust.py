@@ -503,3 +503,38 @@ def test_the_sub_boxes_on_a_dask_cluster_give_the_same_bracket():
     _bracketed(m, exact, 1e-3)
     local = stability_margin(fam, rtol=1e-3)
     assert abs(m.lower - local.lower) <= 1e-3 * local.upper and m.worst is not None
+
+
+def test_a_polytope_of_polynomials_against_the_edge_theorem():
+    # chi = s^3 + (3 + p1 - p2) s^2 + (3 + p2 + p1/2) s + (2 + 2 p1 + p2): coefficients affine
+    # in (p1, p2), so the family is a polytope of polynomials (not an interval one: Kharitonov
+    # does not apply) and the edge theorem (Bartlett, Hollot and Huang 1988) says it is
+    # Hurwitz iff every edge of the box is. The first unstable scaling from the four edges,
+    # each sampled at 1001 points with numpy's roots, bisected on the scaling
+    box = Box({"p1": (-1.0, 0.0, 1.0), "p2": (-1.0, 0.0, 1.0)})
+    fam = Family(Controller.error_feedback(TransferFunction([1.0], [1.0])), num=lambda p: [1.0],
+                 den=lambda p: [1.0, 3 + p["p1"] - p["p2"], 3 + p["p2"] + 0.5 * p["p1"],
+                                1 + 2 * p["p1"] + p["p2"]], box=box)  # fmt: skip
+
+    def chi(p1: float, p2: float) -> list[float]:
+        return [1.0, 3 + p1 - p2, 3 + p2 + 0.5 * p1, 2 + 2 * p1 + p2]
+
+    def edges_hurwitz(alpha: float) -> bool:
+        (a1, b1), (a2, b2) = box.scaled(alpha).values()
+        corners = [(a1, a2), (b1, a2), (b1, b2), (a1, b2)]
+        t = np.linspace(0.0, 1.0, 1001)
+        for (x0, y0), (x1, y1) in zip(corners, corners[1:] + corners[:1], strict=True):
+            for tt in t:
+                c = chi(x0 + tt * (x1 - x0), y0 + tt * (y1 - y0))
+                if np.max(np.roots(c).real) >= 0:
+                    return False
+        return True
+
+    lo, hi = 0.0, 4.0
+    assert not edges_hurwitz(hi)
+    while hi - lo > 1e-5:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if edges_hurwitz(mid) else (lo, mid)
+    m = stability_margin(fam, rtol=1e-3)
+    assert m.lower <= hi and lo <= m.upper * (1 + 1e-7) and m.certified
+    assert m.upper - m.lower <= 1e-3 * m.upper
