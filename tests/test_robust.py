@@ -483,11 +483,65 @@ def test_an_overestimated_ball_at_zero_frequency_is_resolved_by_splitting_the_bo
     inert = _aodi_family(box, lambda p: p["g"] - p["g"] + 1.0, lambda p: p["tau"])
     m = stability_margin(inert, rtol=1e-2)
     # with g = 1 fixed, the boundary is tau = (pi/2) eps: tau's upper side reaches it at
-    # 0.05 + 0.03 a = 0.05 pi. The inert g, whose ball grows with the scaling, costs
-    # sub-boxes: the bracket is true and within 6 %, not to rtol (the result says so)
+    # 0.05 + 0.03 a = 0.05 pi. The inert g's ball grows with the scaling; the centred form
+    # (its derivative in g is 0) certifies it to rtol, where the plain balls alone ran out of
+    # sub-boxes 6 % short
     exact = (math.pi / 2 * EPS - 0.05) / 0.03
-    assert m.lower <= exact <= m.upper * (1 + 1e-7) and m.lower >= 0.94 * exact
-    assert m.certified == (m.upper - m.lower <= 1e-2 * m.upper)
+    _bracketed(m, exact, 1e-2)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_centred_ball_holds_chi_at_every_point_of_its_piece(seed):
+    # soundness of the mean value form: chi at 200 seeded points of a random piece (a
+    # sub-box of Rohrs' campaign box and a frequency interval) lies in the piece's ball
+    from flint import acb, arb
+
+    fam = Family.from_campaign(ROHRS)
+    rng = np.random.default_rng(seed)
+    ranges = {}  # small pieces, where the centred ball is tight (and a wrong term shows)
+    for n, (lo, _, hi) in fam.box.ranges.items():
+        a = rng.uniform(lo, hi - 0.02 * (hi - lo))
+        ranges[n] = (a, a + 0.02 * (hi - lo))
+    w_lo = float(10 ** rng.uniform(-1, 1.5))
+    w_hi = w_lo * 1.02
+    ball = fam.enclose_centred(ranges, w_lo, w_hi)
+    for _ in range(200):
+        p = {n: arb(rng.uniform(a, b)) for n, (a, b) in ranges.items()}
+        z = fam.enclose(p, acb(0, rng.uniform(w_lo, w_hi)))
+        assert ball.contains(z)
+
+
+@pytest.mark.parametrize("axis", ["gain", "pole_re", "pole_im", "delay", "w"])
+def test_each_term_of_the_centred_form_is_needed(axis):
+    # one direction of the piece at a time (the others a point, the frequency interval a
+    # millionth wide unless it is the direction): chi along that direction only, so the ball
+    # is held by that term alone and a dropped or shrunk term lets the end points out. The
+    # ball's sign does not matter (the offsets are balls about 0), its size does
+    from flint import acb, arb
+
+    fam = Family.from_campaign(ROHRS)
+    rng = np.random.default_rng(7)
+    point = {n: rng.uniform(lo, hi) for n, (lo, _, hi) in fam.box.ranges.items()}
+    point["delay"] = 0.06  # where the delay's term is large: w tau near 1 at w = 15
+    ranges = {n: (v, v) for n, v in point.items()}
+    w_lo, w_hi = 15.0, 15.0 * (1 + 1e-6)
+    if axis == "w":
+        w_hi = 15.0 * 1.2
+    else:
+        lo, _, hi = fam.box.ranges[axis]
+        ranges[axis] = (point[axis] - 0.05 * (hi - lo), point[axis] + 0.05 * (hi - lo))
+    ball = fam.enclose_centred(ranges, w_lo, w_hi)
+    for t in np.linspace(0.0, 1.0, 41):
+        p = {n: arb(a + t * (b - a)) for n, (a, b) in ranges.items()}
+        w = w_lo + t * (w_hi - w_lo) if axis == "w" else w_lo
+        assert ball.contains(fam.enclose(p, acb(0, w)))
+    # and the ball is not vacuous: no wider than twice the sampled spread plus the slack
+    # of the second-order term (the piece is a tenth of the box, so a few per cent)
+    ends = [complex(fam.enclose({n: arb(a + t * (b - a)) for n, (a, b) in ranges.items()},
+                                acb(0, w_lo + t * (w_hi - w_lo) if axis == "w" else w_lo)).mid())
+            for t in (0.0, 1.0)]  # fmt: skip
+    spread = abs(ends[1] - ends[0]) / 2
+    assert float(ball.rad()) <= 2.0 * spread * 1.5
 
 
 def test_the_sub_boxes_on_a_dask_cluster_give_the_same_bracket():

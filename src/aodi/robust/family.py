@@ -265,6 +265,63 @@ class Family:
             rest += abs(ca[k]) + (abs(cb[k]) if k < len(cb) else 0)  # |b_k| = 0 from deg B on
         return max(1.0, float((rest / abs(ca[n]).lower()).upper()) * (1 + 1e-12))
 
+    def enclose_centred(self, ranges: Mapping[str, tuple[float, float]], w_lo: float,
+                        w_hi: float) -> Any:  # fmt: skip
+        """``chi`` over a sub-box and ``s`` in ``j [w_lo, w_hi]`` by the mean value form.
+
+        ``chi(p, s)`` lies in ``chi(c, s_c) + sum_i d_i chi (p_i - c_i) + d_s chi (s - s_c)``
+        with the derivatives enclosed over the whole piece (forward-mode duals on balls,
+        :mod:`aodi.robust._dual`): a ball that shrinks with the square of the piece, where
+        the plain one (:meth:`enclose`) only shrinks with it.
+
+        Parameters
+        ----------
+        ranges : mapping of str to (float, float)
+            The sub-box.
+        w_lo, w_hi : float
+            The frequency interval (rad/s).
+
+        Returns
+        -------
+        flint.acb
+            A ball that holds ``chi`` over the piece.
+        """
+        from flint import acb, arb
+
+        from ._dual import Dual, gradient_of
+
+        names = list(ranges)
+        k = len(names)
+        whole = {n: arb(lo).union(arb(hi)) for n, (lo, hi) in ranges.items()}
+        centre = {n: 0.5 * (lo + hi) for n, (lo, hi) in ranges.items()}
+        seeded = {n: Dual(whole[n], tuple(arb(1) if j == i else arb(0) for j in range(k)))
+                  for i, n in enumerate(names)}  # fmt: skip
+        s = acb(0, arb(w_lo).union(arb(w_hi)))
+        s_c = acb(0, arb(0.5 * (w_lo + w_hi)))
+        num = [gradient_of(c, k) for c in self.num(seeded)]
+        den = [gradient_of(c, k) for c in self.den(seeded)]
+        tau, dtau = gradient_of(0.0 if self.delay is None else self.delay(seeded), k)
+        nc, dc = self.parts
+
+        def at(coefficients: list[Any]) -> Any:
+            return horner(coefficients, s)
+
+        def slope(coefficients: list[Any]) -> Any:  # d/ds of the polynomial, at s
+            n = len(coefficients) - 1
+            return horner([c * (n - j) for j, c in enumerate(coefficients[:-1])], s) if n else 0
+
+        e = (-tau * s).exp()
+        n_s, d_s = at([v for v, _ in num]), at([v for v, _ in den])
+        nc_s, dc_s = at(nc), at(dc)
+        d_num = slope([v for v, _ in num]) * nc_s + n_s * slope(nc) - tau * n_s * nc_s
+        d_chi_s = slope([v for v, _ in den]) * dc_s + d_s * slope(dc) + d_num * e
+        out = self.enclose({n: arb(v) for n, v in centre.items()}, s_c) + d_chi_s * (s - s_c)
+        for i, name in enumerate(names):
+            d_i = (at([g[i] for _, g in den]) * dc_s + at([g[i] for _, g in num]) * nc_s * e
+                   - dtau[i] * s * n_s * nc_s * e)  # fmt: skip
+            out += d_i * (whole[name] - arb(centre[name]))
+        return out
+
     def enclose(self, p: Mapping[str, Any], s: Any) -> Any:
         """``chi(s, p)`` for balls *p* (a sub-box) and *s* (a frequency interval, ``j w``).
 

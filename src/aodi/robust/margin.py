@@ -227,6 +227,8 @@ def _exclude(family: Family, todo: list[tuple[Ranges, float, float]],
         s = acb(0, arb(w_lo).union(arb(w_hi)))
         if not family.enclose(balls(r), s).contains(0):
             continue
+        if not family.enclose_centred(r, w_lo, w_hi).contains(0):
+            continue
         name, width = widest(r, scale)
         w_width = (w_hi - w_lo) / max(w_hi, floor)
         if max(width, w_width) < MIN_WIDTH:
