@@ -412,8 +412,14 @@ def test_theorem_2_fails_where_only_the_exact_margin_proves_the_box():
     assert peak.lower >= 1.5 * (1 - 1e-3)
     assert stability_margin(fam, rtol=1e-2).robustly_stable
     with pytest.raises(ConfigError, match="AOD-DI family"):
-        worst_small_gain(Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
-                                num=lambda p: [p["g"]], den=lambda p: [1.0, 1.0], box=box))
+        worst_small_gain(
+            Family(
+                Controller.error_feedback(TransferFunction([1.0], [1.0])),
+                num=lambda p: [p["g"]],
+                den=lambda p: [1.0, 1.0],
+                box=box,
+            )
+        )
 
 
 def test_robust_tuning_finds_the_closed_form_filter():

@@ -419,15 +419,19 @@ def test_the_certify_button_brackets_the_closed_form_margin():
     exact = max(np.roots([0.3 * 0.03, 0.3 * 0.05 + 0.03, 0.05 - math.pi / 2 * 0.1]).real)
     assert out["lower"] <= exact <= out["upper"] * (1 + 1e-7) and out["certified"]
     assert out["robustly_stable"] and out["omega"] == pytest.approx(
-        out["worst"]["num_0_"] / 0.1, rel=1e-3)
+        out["worst"]["num_0_"] / 0.1, rel=1e-3
+    )
     json.dumps(out, allow_nan=False)  # the page's JSON
 
 
 def test_the_certify_endpoint_answers_and_refuses_bad_input(server):
     # L = g/(eps s) is stable for every g > 0: g's low side (1 - 0.5 a) reaches 0 at a = 2,
     # where the integrator's mode stays at s = 0
-    status, body = _post(server, "/api/certify", {
-        "document": FIRST_ORDER, "uncertain": {"g": {"target": "num[0]", "uniform": [0.5, 2]}}})
+    status, body = _post(
+        server,
+        "/api/certify",
+        {"document": FIRST_ORDER, "uncertain": {"g": {"target": "num[0]", "uniform": [0.5, 2]}}},
+    )
     assert status == 200 and body["robustly_stable"]
     assert body["upper"] == pytest.approx(2.0, rel=1e-2) and body["omega"] == pytest.approx(0.0)
     status, body = _post(server, "/api/certify", {"document": FIRST_ORDER, "uncertain": 3})

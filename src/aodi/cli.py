@@ -222,8 +222,12 @@ def _tune_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scale", type=_positive, default=1.0,
                    help="with --robust: the scaling of the box that must be certified "
                    "(default 1, the box as given)")  # fmt: skip
-    p.add_argument("--delay-margin", type=_positive, default=None,
-                   help="with --robust: a worst-case delay margin (s) every plant must keep")
+    p.add_argument(
+        "--delay-margin",
+        type=_positive,
+        default=None,
+        help="with --robust: a worst-case delay margin (s) every plant must keep",
+    )
 
 
 def _run_robust_tune(args: argparse.Namespace) -> int:
@@ -400,8 +404,12 @@ def _robust_arguments(p: argparse.ArgumentParser) -> None:
                    help="also write a report into this folder: the certified boundary over "
                    "the two most influential parameters, report.md, report.html, "
                    "robust.json")  # fmt: skip
-    p.add_argument("--workers", type=int, default=1,
-                   help="local worker processes for the sub-boxes (default 1: this process)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="local worker processes for the sub-boxes (default 1: this process)",
+    )
     p.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a Dask scheduler")
 
 
@@ -445,8 +453,11 @@ def _run_robust(args: argparse.Namespace) -> int:
                 f"  {values}",
             ])  # fmt: skip
         write_robust_report(document, stability_boundary(family), args.out, worst=worst)
-        tail.append(f"wrote {args.out}/ (report.html, report.md, boundary figure, robust.json"
-                    + (", worst.toml" if worst else "") + ")")
+        tail.append(
+            f"wrote {args.out}/ (report.html, report.md, boundary figure, robust.json"
+            + (", worst.toml" if worst else "")
+            + ")"
+        )
     output = args.output or (args.out / "robust.json" if args.out else
                              args.config.with_suffix(".robust.json"))  # fmt: skip
     write_json(output, document)

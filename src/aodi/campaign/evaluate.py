@@ -231,9 +231,7 @@ class _Metrics(TypedDict, total=False):
     error: str | None
 
 
-def _responses(
-    spec: CampaignSpec, loops: list[ClosedLoop], samples: list[int]
-) -> list[_Metrics]:
+def _responses(spec: CampaignSpec, loops: list[ClosedLoop], samples: list[int]) -> list[_Metrics]:
     """Step, sine (and noise) metrics of loops of one structure, by batch simulation."""
     start = spec.analysis.simulation.reference_start
     t = sample_grid(spec)

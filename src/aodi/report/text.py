@@ -194,12 +194,18 @@ def robust_lines(document: RobustDocument) -> list[str]:
     """
     m = document.margin
     upper = "inf" if math.isinf(m.upper) else f"{m.upper:.6g}"
-    lines = [f"robust stability margin in [{m.lower:.6g}, {upper}] "
-             f"({'certified' if m.certified else 'not certified to rtol'}, rtol {m.rtol:g})",
-             ("every plant of the box is stable (margin > 1)" if m.robustly_stable
-              else "the box holds unstable plants (margin < 1)" if m.upper < 1
-              else "the box is at its limit (the margin brackets 1)"),
-             m.reason]
+    lines = [
+        f"robust stability margin in [{m.lower:.6g}, {upper}] "
+        f"({'certified' if m.certified else 'not certified to rtol'}, rtol {m.rtol:g})",
+        (
+            "every plant of the box is stable (margin > 1)"
+            if m.robustly_stable
+            else "the box holds unstable plants (margin < 1)"
+            if m.upper < 1
+            else "the box is at its limit (the margin brackets 1)"
+        ),
+        m.reason,
+    ]
     if m.worst is not None:
         omega = "infinity" if m.omega is None or math.isinf(m.omega) else f"{m.omega:.6g} rad/s"
         worst = ", ".join(f"{k} = {v:.6g}" for k, v in m.worst.items())

@@ -15,5 +15,14 @@ from .family import Family
 from .gain import RobustPeak, worst_gain, worst_small_gain
 from .margin import RobustMargin, stability_margin
 
-__all__ = ["Box", "Family", "RobustDelayMargin", "RobustMargin", "RobustPeak",
-           "stability_margin", "worst_delay_margin", "worst_gain", "worst_small_gain"]
+__all__ = [
+    "Box",
+    "Family",
+    "RobustDelayMargin",
+    "RobustMargin",
+    "RobustPeak",
+    "stability_margin",
+    "worst_delay_margin",
+    "worst_gain",
+    "worst_small_gain",
+]

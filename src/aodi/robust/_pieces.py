@@ -38,8 +38,6 @@ def widest(ranges: Ranges, scale: Mapping[str, float]) -> tuple[str, float]:
     return name, (ranges[name][1] - ranges[name][0]) / scale[name]
 
 
-
-
 def horner(coefficients: Sequence[Any], s: Any) -> Any:
     """The polynomial with *coefficients* (highest power first) at *s* (floats or balls)."""
     out = s * 0

@@ -48,6 +48,7 @@ class CampaignParts(NamedTuple):
     delay: Callable[[Mapping[str, Any]], Any] | None
     box: Box
 
+
 _TARGET = re.compile(r"^(num|den|zeros|poles)\[(\d+)\](?:\.(re|im))?$")
 
 

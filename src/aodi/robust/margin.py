@@ -292,8 +292,10 @@ def _destabilising(
         points.append(candidate)
         if 0 < d < math.inf:
             points.append({n: nom[n] + (candidate[n] - nom[n]) * alpha / d for n in nom})
-    points += [dict(zip(ranges, v, strict=True))
-               for v in itertools.islice(itertools.product(*ranges.values()), 256)]
+    points += [
+        dict(zip(ranges, v, strict=True))
+        for v in itertools.islice(itertools.product(*ranges.values()), 256)
+    ]
     found = [_crossing(family, q) for q in points if not stable(family, q)]
     return min(found, key=box.distance) if found else None
 
@@ -314,6 +316,7 @@ def _omega(family: Family, p: Mapping[str, float]) -> float:
 
 def _delay_cap(family: Family, top: float) -> float:
     """The largest scaling (up to *top*) whose box keeps the delay non-negative."""
+
     def fine(alpha: float) -> bool:
         if family.delay is None:
             return True
