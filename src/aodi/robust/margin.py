@@ -44,6 +44,11 @@ MAX_BOXES = 200_000
 #: A sub-box narrower than this (relative to the box's sides and its frequency) that
 #: still holds 0 is where the search for a destabilising plant looks.
 MIN_WIDTH = 1e-9
+#: The centred form is tried on pieces narrower than this (relative to the box's
+#: scale): its ball shrinks with the square of the piece, so on wide pieces it costs
+#: without winning. Rohrs' box to 1e-3 (benchmarks/bench_robust.py, one run each):
+#: never 51 088 pieces / 2.3 s; 0.3: 16 975 / 1.9 s; always: 16 925 / 3.5 s.
+CENTRED_REACH = 0.3
 #: The frequency axis starts in this many geometric pieces from W * 1e-8 up to W.
 INITIAL_PIECES = 32
 #: Scalings are tried up to this one (a margin beyond it is reported as ``>= MAX_ALPHA``).
@@ -227,11 +232,12 @@ def _exclude(family: Family, todo: list[tuple[Ranges, float, float]],
         s = acb(0, arb(w_lo).union(arb(w_hi)))
         if not family.enclose(balls(r), s).contains(0):
             continue
-        if not family.enclose_centred(r, w_lo, w_hi).contains(0):
-            continue
         name, width = widest(r, scale)
         w_width = (w_hi - w_lo) / max(w_hi, floor)
-        if max(width, w_width) < MIN_WIDTH:
+        narrow = max(width, w_width)
+        if narrow < CENTRED_REACH and not family.enclose_centred(r, w_lo, w_hi).contains(0):
+            continue
+        if narrow < MIN_WIDTH:
             return Exclusion(False, centre(r), boxes, f"a mode near the axis at {w_hi:.6g} rad/s")
         if boxes > budget:
             return Exclusion(False, centre(r), boxes, f"more than {budget} sub-boxes")
