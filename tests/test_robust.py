@@ -598,3 +598,34 @@ def test_a_polytope_of_polynomials_against_the_edge_theorem():
     m = stability_margin(fam, rtol=1e-3)
     assert m.lower <= hi and lo <= m.upper * (1 + 1e-7) and m.certified
     assert m.upper - m.lower <= 1e-3 * m.upper
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_dual_gradients_match_central_differences(seed):
+    # forward-mode duals on floats against central differences (step 1e-6, error O(h^2) on
+    # these smooth rationals: agreement to 1e-6 relative) on a seeded random rational
+    # function of three parameters built from + - * / and integer powers
+    from aodi.robust._dual import Dual, gradient_of
+
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(0.5, 2.0, size=6)
+
+    def f(x, y, z):
+        return (c[0] * x**3 - c[1] * x * y + z) / (c[2] + y**2 + (c[3] * z) ** 2) - c[4] / (
+            c[5] + x * x
+        )
+
+    p = rng.uniform(-1.0, 1.0, size=3)
+    seeded = [
+        Dual(float(v), tuple(1.0 if j == i else 0.0 for j in range(3))) for i, v in enumerate(p)
+    ]
+    value, grad = gradient_of(f(*seeded), 3)
+    assert value == pytest.approx(f(*p), rel=1e-12)
+    h = 1e-6
+    for i in range(3):
+        e = np.eye(3)[i] * h
+        fd = (f(*(p + e)) - f(*(p - e))) / (2 * h)
+        assert grad[i] == pytest.approx(fd, rel=1e-6, abs=1e-8)
+    assert gradient_of(2.5, 3) == (2.5, (0.0, 0.0, 0.0))  # a constant: zero gradient
+    with pytest.raises(TypeError, match="non-negative integer"):
+        seeded[0] ** 0.5
