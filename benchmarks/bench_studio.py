@@ -9,7 +9,7 @@ after the other, each when the previous one is drawn: the eps slider moved (two 
 three) and the plant's delay (or a cart parameter) typed. The page times each edit
 (``performance.now()``, from the input event to the last plot drawn) and splits it into
 the request (of which the library's own time, measured by the server) and the drawing
-(Plotly). Printed: the distribution (median, 90th and 95th percentiles, max) of each part,
+(uPlot). Printed: the distribution (median, 90th and 95th percentiles, max) of each part,
 and, over 8 more edits each left alone, the time of the slow verdicts that the page asks
 for once an edit is drawn (the largest stable Ts; a delayed loop's Theorem 3 bound).
 Targets (issue 20): the 95th percentile at most 150 ms for Rohrs and 300 ms for the carts.
@@ -85,7 +85,7 @@ def run(label: str, session: StudioSession, n: int, delay_field: str, delays: li
     print(_row("edit to all plots drawn", [t["ms"] for t in timings]))
     print(_row("  request (library and transfer)", [t["request_ms"] for t in timings]))
     print(_row("    the library, in the server", [t["server_ms"] for t in timings]))
-    print(_row("  drawing (Plotly)", [t["draw_ms"] for t in timings]))
+    print(_row("  drawing (uPlot)", [t["draw_ms"] for t in timings]))
     if slow:
         print(_row("slow verdicts, asked after (largest stable Ts, delayed Theorem 3)", slow))
 

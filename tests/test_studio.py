@@ -301,6 +301,27 @@ def test_every_file_of_the_page_is_served_by_the_package(server):
         assert not re.search(r"https?://", text), f"{name} refers to the network"
 
 
+#: The vendored uPlot 1.6.16 files and their sha256 (static/vendor/README.md says where
+#: they come from); a changed file must be a deliberate update of both.
+VENDORED = {
+    "uPlot.iife.js": "655bc8aa33781e8721c5af6b59f1699c03c9bda951aa74a6ab518ac20cc4326d",
+    "uPlot.min.css": "3f121cd4a997b634e07a887658850018e475c26f0bddd874109a8d382c19de87",
+}
+
+
+def test_the_vendored_plot_library_is_the_pinned_release():
+    import hashlib
+
+    folder = ROOT / "src" / "aodi" / "studio" / "static" / "vendor"
+    readme = (folder / "README.md").read_text()
+    for name, digest in VENDORED.items():
+        data = (folder / name).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == digest, name
+        assert digest in readme, f"vendor/README.md does not list {name}'s hash"
+    assert b"uPlot.js" in (folder / "uPlot.iife.js").read_bytes()[:400]  # the MIT header
+    assert b"v1.6.16" in (folder / "uPlot.iife.js").read_bytes()[:400]
+
+
 def test_a_refused_design_leaves_the_server_running(server):
     code, body = _post(server, "/api/evaluate", {**FIRST_ORDER, "filter": {"eps": 0}})
     assert code == 400 and "filter.eps" in body["error"]

@@ -77,7 +77,7 @@ def test_the_page_shows_the_librarys_verdicts_and_every_plot(page):
     peak = float(page.inner_text("#v-sg .value").split()[-1])
     assert peak == pytest.approx(ref["small_gain"]["peak"], rel=1e-3)  # shown to 4 digits
     for plot in ("p-bode", "p-nyquist", "p-theorem2", "p-pz", "p-responses"):
-        assert page.evaluate(f"document.getElementById('{plot}').data.length") >= 1
+        assert page.evaluate(f"document.getElementById('{plot}').aodi.series.length") >= 1
     assert page.errors == []
     assert all(u.startswith("http://127.0.0.1:") or u.startswith("data:") for u in page.requests)
 
@@ -87,9 +87,8 @@ def test_an_invalid_field_says_why_and_keeps_the_last_design(page):
     page.fill("#filter-eps", "-0.5")
     page.wait_for_function("document.getElementById('e-filter').textContent.length > 0")
     assert "filter.eps" in page.inner_text("#e-filter")
-    assert (
-        answers(page) == n and page.evaluate("document.getElementById('p-bode').data.length") >= 4
-    )
+    traces = page.evaluate("document.getElementById('p-bode').aodi.series.length")
+    assert answers(page) == n and traces >= 4
     page.fill("#primary-den", "1, zero")
     page.wait_for_function("document.getElementById('e-primary').textContent.length > 0")
     assert "not a finite number" in page.inner_text("#e-primary")
@@ -104,7 +103,7 @@ def test_a_delay_beyond_the_margin_shows_unstable_at_once(page):
     assert page.inner_text("#v-stable .value") == "UNSTABLE"
     assert "bad" in page.get_attribute("#v-stable", "class")
     notes = page.evaluate(
-        "document.getElementById('p-responses').layout.annotations.map(a => a.text)"
+        "document.getElementById('p-responses').aodi.notes"
     )
     assert any("UNSTABLE" in t for t in notes)
     edit(page, "#plant-delay", "0")
@@ -113,10 +112,9 @@ def test_a_delay_beyond_the_margin_shows_unstable_at_once(page):
 
 def test_dragging_the_filter_line_sets_eps(page):
     n = answers(page)
-    x0, y, x1 = page.evaluate("""() => { const gd = document.getElementById('p-theorem2');
-        const xa = gd._fullLayout.xaxis, ya = gd._fullLayout.yaxis, r = gd.getBoundingClientRect();
-        return [r.left + xa._offset + xa.l2p(1), r.top + ya._offset + ya._length / 2,
-                r.left + xa._offset + xa.l2p(Math.log10(25))]; }""")  # w = 10 -> 25 rad/s
+    x0, y, x1 = page.evaluate("""() => { const plot = document.getElementById('p-theorem2').aodi;
+        const [x0, y] = plot.toPage(10, null), [x1] = plot.toPage(25, null);
+        return [x0, y, x1]; }""")  # w = 10 -> 25 rad/s, in the axis's own units
     page.mouse.move(x0, y)
     page.mouse.down()
     page.mouse.move(x1, y, steps=10)
@@ -129,10 +127,61 @@ def test_dragging_the_filter_line_sets_eps(page):
     edit(page, "#filter-eps", "0.1")
 
 
+def test_dragging_a_pole_of_gp_moves_it_and_keeps_the_dc_gain(browser):
+    # Gp = 2/((s + 1)(s^2 + 2 s + 5)): DC gain 2/5. Drag the real pole from -1 to -3 and the
+    # pair's handle from -1 + 2j to -2 + 1j: Gp = k/((s + 3)((s + 2)^2 + 1)) with the DC gain
+    # kept, k = 0.4 * 3 * 5 = 6 (closed form)
+    gp = {"zeros": [], "poles": [-1.0, [-1.0, 2.0], [-1.0, -2.0]], "gain": 2.0}
+    doc = {"plant": {**gp, "delay": 0.0}, "primary": gp, "filter": {"eps": 0.2}}
+    server = StudioServer(StudioSession(doc)).start()
+    pg = browser.new_page(viewport={"width": 1500, "height": 1300})
+    try:
+        pg.goto(server.url)
+        wait_answer(pg, 0)
+        for (x0, y0), (x1, y1) in (((-1, 0), (-3, 0)), ((-1, 2), (-2, 1))):
+            n = answers(pg)
+            a, b = pg.evaluate(f"""() => {{ const plot = document.getElementById('p-pz').aodi;
+                return [plot.toPage({x0}, {y0}), plot.toPage({x1}, {y1})]; }}""")
+            pg.mouse.move(*a)
+            pg.mouse.down()
+            pg.mouse.move(*b, steps=8)
+            pg.mouse.up()
+            wait_answer(pg, n)
+        assert pg.input_value("#primary-form") == "zpk"
+        poles = [complex(t) for t in pg.input_value("#primary-poles").split(", ")]  # -2+1j style
+        real = [p.real for p in poles if p.imag == 0]
+        pair = [p for p in poles if p.imag > 0]
+        assert real == [pytest.approx(-3, abs=0.1)]  # within a few pixels of the axis
+        assert len(pair) == 1 and pair[0].real == pytest.approx(-2, abs=0.1)
+        assert pair[0].imag == pytest.approx(1, abs=0.1)
+        assert sum(p.imag < 0 for p in poles) == 1  # its conjugate followed
+        # the DC gain k / prod(-p) kept at 2/5 with the poles where they were dropped
+        k = float(pg.input_value("#primary-gain"))
+        assert k / (-real[0] * abs(pair[0]) ** 2) == pytest.approx(0.4, rel=1e-6)
+    finally:
+        pg.close()
+        server.stop()
+
+
+def test_a_drag_on_the_responses_zooms_every_panel_and_a_double_click_undoes_it(page):
+    plot = "document.getElementById('p-responses').aodi"
+    full = page.evaluate(f"{plot}.xrange(2)")
+    a, b = page.evaluate(f"[{plot}.toPage(2, 0.5, 0), {plot}.toPage(6, 0.5, 0)]")
+    page.mouse.move(*a)
+    page.mouse.down()
+    page.mouse.move(*b, steps=6)
+    page.mouse.up()
+    for panel in range(3):  # the step, the sine and u, from the drag on the first
+        lo, hi = page.evaluate(f"{plot}.xrange({panel})")
+        assert lo == pytest.approx(2, abs=0.1) and hi == pytest.approx(6, abs=0.1)
+    page.mouse.dblclick(*a)
+    assert page.evaluate(f"{plot}.xrange(2)") == pytest.approx(full)
+
+
 def test_a_kept_candidate_is_overlaid_and_a_saved_file_reads_back(page, tmp_path):
-    traces = page.evaluate("document.getElementById('p-bode').data.length")
+    traces = page.evaluate("document.getElementById('p-bode').aodi.series.length")
     page.click("#keep")
-    page.wait_for_function(f"document.getElementById('p-bode').data.length > {traces}")
+    page.wait_for_function(f"document.getElementById('p-bode').aodi.series.length > {traces}")
     assert page.locator("#candidates li").count() == 1
     with page.expect_download() as info:
         page.click("#save")
@@ -162,7 +211,7 @@ def test_the_report_button_downloads_the_command_lines_report(page, tmp_path):
     text = path.read_text()
     assert text.lstrip().lower().startswith("<!doctype html") and "Verdicts" in text
     assert info.value.suggested_filename == "report.html"
-    margins = page.evaluate("document.getElementById('p-bode').layout.annotations.map(a => a.text)")
+    margins = page.evaluate("document.getElementById('p-bode').aodi.notes")
     assert any(t.startswith("max |S| = 1/") for t in margins)
 
 
@@ -241,7 +290,7 @@ def test_bad_input_in_each_field_says_why_and_the_server_answers_the_next_edit(p
         page.wait_for_function(f"document.getElementById('e-{table}').textContent.length > 0",
                                timeout=30_000)  # fmt: skip
         assert page.inner_text(f"#e-{table}"), field
-        assert page.evaluate("document.getElementById('p-bode').data.length") >= 4
+        assert page.evaluate("document.getElementById('p-bode').aodi.series.length") >= 4
         edit(page, field, good)  # the server answers the next, valid edit
         assert page.inner_text(f"#e-{table}") == "", field
         assert page.inner_text("#v-stable .value") == "STABLE"

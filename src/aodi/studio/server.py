@@ -4,7 +4,7 @@ Bound to 127.0.0.1 only, on a free port unless one is given, with a random
 token in the URL (as Jupyter does): a request without it, or addressed to
 another host name (a DNS-rebinding page), is refused with 403. Every file the
 page loads is served from the installed packages (the page's own files from
-``aodi/studio/static``, Plotly's bundle from the ``plotly`` package), so the
+``aodi/studio/static``, uPlot's bundle among them in ``static/vendor``), so the
 studio works offline. Built on the standard library's
 :class:`http.server.ThreadingHTTPServer`: one user on one machine, one thread
 a request.
@@ -49,22 +49,14 @@ __all__ = ["MAX_BODY_BYTES", "StudioServer", "serve"]
 #: Largest request body accepted (an uploaded CSV).
 MAX_BODY_BYTES = 25_000_000
 #: The page's own files, served from the package.
-STATIC = ("index.html", "studio.js", "studio.css")
+STATIC = ("index.html", "studio.js", "studio.css", "plots.js", "vendor/uPlot.iife.js",
+          "vendor/uPlot.min.css")  # fmt: skip
 _TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
           ".css": "text/css; charset=utf-8"}  # fmt: skip
 
 
-def _plotly_bundle() -> bytes:
-    """Plotly's own minified bundle, from the installed ``plotly`` package."""
-    try:
-        import plotly
-    except ImportError:  # pragma: no cover - a declared dependency
-        raise ConfigError("aodi studio needs the plotly package: pip install plotly") from None
-    return (Path(plotly.__file__).parent / "package_data" / "plotly.min.js").read_bytes()
-
-
 def _static(name: str) -> bytes:
-    return resources.files("aodi.studio").joinpath("static", name).read_bytes()
+    return resources.files("aodi.studio").joinpath("static", *name.split("/")).read_bytes()
 
 
 class StudioServer:
@@ -104,7 +96,6 @@ class StudioServer:
         self._httpd.daemon_threads = True
         self.port = int(self._httpd.server_address[1])
         self._thread: threading.Thread | None = None
-        self._plotly: bytes | None = None
 
     @property
     def url(self) -> str:
@@ -147,12 +138,6 @@ class StudioServer:
         if self._thread is not None:
             self._thread.join(timeout=5)
         self.session.close()
-
-    def plotly(self) -> bytes:
-        """Plotly's bundle (read once)."""
-        if self._plotly is None:
-            self._plotly = _plotly_bundle()
-        return self._plotly
 
     # -- the API ----------------------------------------------------------------------------
 
@@ -243,8 +228,6 @@ class _Handler(BaseHTTPRequestHandler):
         if path in ("/", "/index.html"):
             page = _static("index.html").decode().replace("{{TOKEN}}", self.studio.token)
             self._send(HTTPStatus.OK, _TYPES[".html"], page.encode())
-        elif path == "/static/plotly.min.js":
-            self._send(HTTPStatus.OK, _TYPES[".js"], self.studio.plotly())
         elif path.startswith("/static/") and path.removeprefix("/static/") in STATIC:
             name = path.removeprefix("/static/")
             self._send(HTTPStatus.OK, _TYPES[Path(name).suffix], _static(name))

@@ -5,7 +5,6 @@
 const TOKEN = document.body.dataset.token;
 const $ = (id) => document.getElementById(id);
 const TABLES = ["plant", "primary", "filter", "digital", "simulation", "uncertain"];
-const PLOT_CONFIG = { displaylogo: false, responsive: true, edits: { shapePosition: true } };
 
 const state = {
   initial: null,      // the document the server started with
@@ -270,10 +269,17 @@ function schedule() {
 async function send(doc, t0, seq) {
   inflight = true; window.__aodiIdle = false;
   $("status").textContent = "computing...";
+  let r, body;
+  const t1 = performance.now();
   try {
-    const t1 = performance.now();
-    const r = await post("/api/evaluate", doc);
-    const body = await r.json();
+    r = await post("/api/evaluate", doc);
+    body = await r.json();
+  } catch (e) {
+    showError(`the studio server did not answer (${e}); is it still running?`);
+    r = null;
+  }
+  try {
+    if (r === null) return;
     // an answer about an older state of the editors draws (feedback while dragging) but
     // leaves the messages to the answer about the current one
     const current = seq === state.edits;
@@ -292,8 +298,6 @@ async function send(doc, t0, seq) {
       askSlow(doc, body.result.verdicts.bound_deferred);
       askCampaign(doc);
     }
-  } catch (e) {
-    showError(`the studio server did not answer (${e}); is it still running?`);
   } finally {
     inflight = false;
     if (pending) { const p = pending; pending = null; send(p.doc, p.t0, p.seq); }
@@ -463,128 +467,122 @@ function bode(res) {
   const c = res.curves, m = res.verdicts.margins;
   // the reports' views (aodi.report.frequency): two decades around the crossovers (one above
   // with a dead time), each magnitude its upper envelope, the phase wrapped with breaks
-  const traces = [
-    { x: c.L_w, y: c.L_db, name: "|L| dB", line: { color: COLORS.L } },
-    { x: c.S_w, y: c.S_db, name: "|S| dB", line: { color: COLORS.S } },
-    { x: c.T_w, y: c.T_db, name: "|T| dB", line: { color: COLORS.T } },
-    { x: c.omega, y: c.L_phase, name: c.phase_wrapped ? "arg L, wrapped (deg)" : "arg L (deg)", yaxis: "y2",
-      connectgaps: false, line: { color: COLORS.phase } },
+  const mag = [
+    { x: c.L_w, y: c.L_db, name: "|L| dB", color: COLORS.L },
+    { x: c.S_w, y: c.S_db, name: "|S| dB", color: COLORS.S },
+    { x: c.T_w, y: c.T_db, name: "|T| dB", color: COLORS.T },
   ];
   for (const cand of overlays()) {
-    traces.push({ x: cand.result.curves.L_w, y: cand.result.curves.L_db, name: `|L| ${cand.name}`, line: { dash: "dash", width: 1 } });
+    mag.push({ x: cand.result.curves.L_w, y: cand.result.curves.L_db, name: `|L| ${cand.name}`, color: "#888", dash: "dash", width: 1 });
   }
+  // the margins come from the library (refined crossings), not from these samples
   const marks = [];
-  if (m.gain_crossover) marks.push({ x: Math.log10(m.gain_crossover), y: 0, text: `PM ${fmt(m.phase_margin, 3)} deg`, yref: "y" });
-  if (m.phase_crossover) marks.push({ x: Math.log10(m.phase_crossover), y: -m.gain_margin_db, text: `GM ${fmt(m.gain_margin_db, 3)} dB`, yref: "y", ay: 30 });
-  if (m.modulus_frequency) marks.push({ x: Math.log10(m.modulus_frequency), y: -20 * Math.log10(m.modulus_margin),
-    text: `max |S| = 1/${fmt(m.modulus_margin, 3)}`, yref: "y", ay: -40, ax: 40, font: { size: 10, color: COLORS.S } });
-  if (m.delay_margin !== null && m.gain_crossover) marks.push({ xref: "paper", yref: "paper", x: 0.01, y: 0.44, showarrow: false,
-    xanchor: "left", text: `delay margin ${fmt(m.delay_margin, 3)} s`, font: { size: 10 } });
-  return [traces, {
-    title: { text: `Bode: ${key("|L|", COLORS.L)} (L = C G), ${key("|S|", COLORS.S)}, ${key("|T|", COLORS.T)}, ${key("arg L", COLORS.phase)}`, font: { size: 13 } },
-    margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
-    xaxis: { type: "log", title: { text: "w (rad/s)" }, anchor: "y2" },
-    yaxis: { domain: [0.42, 1], title: { text: "dB" } },
-    yaxis2: c.phase_wrapped
-      ? { domain: [0, 0.36], title: { text: "deg (wrapped)" }, range: [-370, 10], tickvals: [-360, -270, -180, -90, 0] }
-      : { domain: [0, 0.36], title: { text: "deg" } },
-    annotations: marks.map((k) => ({ xref: "x", showarrow: true, arrowhead: 2, ax: 25, ay: -25, font: { size: 10 }, ...k })),
-    // the margins come from the library (refined crossings), not from these samples
-    shapes: [{ type: "line", xref: "paper", x0: 0, x1: 1, y0: 0, y1: 0, yref: "y", line: { width: 1, dash: "dot", color: "#999" } }],
-  }];
+  if (m.gain_crossover) marks.push({ x: m.gain_crossover, y: 0, text: `PM ${fmt(m.phase_margin, 3)} deg` });
+  if (m.phase_crossover) marks.push({ x: m.phase_crossover, y: -m.gain_margin_db, text: `GM ${fmt(m.gain_margin_db, 3)} dB`, ay: 30 });
+  if (m.modulus_frequency) marks.push({ x: m.modulus_frequency, y: -20 * Math.log10(m.modulus_margin),
+    text: `max |S| = 1/${fmt(m.modulus_margin, 3)}`, ay: -40, ax: 40, color: COLORS.S });
+  const notes = [];
+  if (m.delay_margin !== null && m.gain_crossover) notes.push({ x: 0.01, y: 0.06, text: `delay margin ${fmt(m.delay_margin, 3)} s` });
+  const phase = { x: c.omega, y: c.L_phase, name: c.phase_wrapped ? "arg L, wrapped (deg)" : "arg L (deg)", color: COLORS.phase };
+  return {
+    title: `Bode: ${key("|L|", COLORS.L)} (L = C G), ${key("|S|", COLORS.S)}, ${key("|T|", COLORS.T)}, ${key("arg L", COLORS.phase)}`,
+    xlog: true, xlabel: "w (rad/s)",
+    panels: [
+      { weight: 0.55, ylabel: "dB", series: mag, marks, notes, hlines: [{ y: 0, dash: "dot" }] },
+      c.phase_wrapped
+        ? { weight: 0.45, ylabel: "deg, wrapped", series: [phase], yrange: [-370, 10], yticks: [-360, -180, 0] }
+        : { weight: 0.45, ylabel: "deg", series: [phase], yincrs: [15, 30, 45, 90, 180, 360, 720, 1440, 3600], yspace: 16 },
+    ],
+  };
 }
 
 function nyquist(res) {
   const c = res.curves, mm = res.verdicts.margins.modulus_margin;
-  const traces = [
-    { x: c.L_re, y: c.L_im, name: "L(jw)", line: { color: COLORS.L } },
-    { x: c.L_re, y: c.L_im.map((v) => -v), name: "L(-jw)", line: { color: COLORS.L, dash: "dot", width: 1 } },
-    { x: [-1], y: [0], mode: "markers", name: "-1", marker: { symbol: "x", size: 10, color: "#c62828" } },
-  ];
-  return [traces, {
-    title: { text: `Nyquist near -1 (modulus margin ${fmt(mm, 3)})`, font: { size: 13 } },
-    margin: { l: 45, r: 10, t: 30, b: 35 }, showlegend: false,
-    xaxis: { range: [-3, 1.5], title: { text: "Re L" } }, yaxis: { range: [-2.5, 2.5], scaleanchor: "x", title: { text: "Im L" } },
-    shapes: [{ type: "circle", x0: -1 - mm, x1: -1 + mm, y0: -mm, y1: mm, line: { color: "#c62828", dash: "dash", width: 1 } }],
-  }];
+  return {
+    title: `Nyquist near -1 (modulus margin ${fmt(mm, 3)})`, xlabel: "Re L",
+    panels: [{
+      ylabel: "Im L", xrange: [-3, 1.5], yrange: [-2.5, 2.5], equal: true,
+      series: [
+        { x: c.L_re, y: c.L_im, name: "L(jw)", color: COLORS.L },
+        { x: c.L_re, y: Array.from(c.L_im, (v) => -v), name: "L(-jw)", color: COLORS.L, dash: "dot", width: 1 },
+      ],
+      markers: [{ name: "-1", x: [-1], y: [0], symbol: "x", size: 10, color: "#c62828" }],
+      circles: [{ x: -1, y: 0, r: mm, color: "#c62828", dash: "dash" }],
+    }],
+  };
 }
 
 function theorem2(res, eps) {
   const c = res.curves, sg = res.verdicts.small_gain;
   // as the report's figure: |1 - G/Gp|, |Q| and their product around the filter's corner, upper envelopes
-  const traces = [
-    { x: c.t2_w, y: c.t2_uncertainty, name: "|1 - G/Gp|", line: { color: COLORS.S, width: 1 } },
-    { x: c.t2_w, y: c.t2_Q, name: "|Q|", line: { color: COLORS.u, width: 1 } },
-    { x: c.t2_w, y: c.theorem2, name: "|(1 - G/Gp) Q|", line: { color: COLORS.L } },
-    { x: [sg.omega || c.t2_w[0]], y: [sg.peak], mode: "markers", name: "peak", marker: { size: 9, color: sg.holds ? "#2e7d32" : "#c62828" } },
+  const series = [
+    { x: c.t2_w, y: c.t2_uncertainty, name: "|1 - G/Gp|", color: COLORS.S, width: 1 },
+    { x: c.t2_w, y: c.t2_Q, name: "|Q|", color: COLORS.u, width: 1 },
+    { x: c.t2_w, y: c.theorem2, name: "|(1 - G/Gp) Q|", color: COLORS.L },
   ];
-  for (const cand of overlays()) traces.push({ x: cand.result.curves.t2_w, y: cand.result.curves.theorem2, name: cand.name, line: { dash: "dash", width: 1 } });
-  return [traces, {
-    title: { text: `Theorem 2: ${key("|(1 - G/Gp) Q|", COLORS.L)} peak ${fmt(sg.peak, 4)} ${sg.holds ? "< 1" : ">= 1"}; `
-      + `${key("|1 - G/Gp|", COLORS.S)}, ${key("|Q|", COLORS.u)} (drag: w = 1/eps)`, font: { size: 13 } },
-    margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
-    xaxis: { type: "log", title: { text: "w (rad/s)" } }, yaxis: { type: "log", title: { text: "magnitude" } },
-    shapes: [
-      { type: "line", xref: "x", x0: 1 / eps, x1: 1 / eps, yref: "paper", y0: 0, y1: 1, editable: true, line: { color: "#ef6c00", width: 3 } },
-      { type: "line", xref: "paper", x0: 0, x1: 1, yref: "y", y0: 1, y1: 1, line: { color: "#c62828", dash: "dash", width: 1 } },
-    ],
-  }];
-}
-
-function primaryRoots(res) {
-  return { poles: res.primary.poles, zeros: res.primary.zeros };
+  for (const cand of overlays()) series.push({ x: cand.result.curves.t2_w, y: cand.result.curves.theorem2, name: cand.name, color: "#888", dash: "dash", width: 1 });
+  return {
+    title: `Theorem 2: ${key("|(1 - G/Gp) Q|", COLORS.L)} peak ${fmt(sg.peak, 4)} ${sg.holds ? "< 1" : ">= 1"}; `
+      + `${key("|1 - G/Gp|", COLORS.S)}, ${key("|Q|", COLORS.u)} (drag: w = 1/eps)`,
+    xlog: true, xlabel: "w (rad/s)", fixed: true,
+    vlines: [{ x: 1 / eps, color: "#ef6c00", width: 3, onDrop: (w) => setEps(1 / w) }],
+    panels: [{
+      ylog: true, ylabel: "magnitude", series,
+      markers: [{ name: "peak", x: [sg.omega || c.t2_w[0]], y: [sg.peak], size: 9, color: sg.holds ? "#2e7d32" : "#c62828" }],
+      hlines: [{ y: 1, color: "#c62828", dash: "dash" }],
+    }],
+  };
 }
 
 function pzmap(res) {
-  const { poles, zeros } = primaryRoots(res);
+  const { poles, zeros } = res.primary;
   const all = [...poles, ...zeros];
   const span = Math.max(1, ...all.map((r) => Math.hypot(r[0], r[1]))) * 1.6;
-  const size = span * 0.04;
-  const shapes = poles.filter((p) => p[1] >= 0).map((p) => ({
-    type: "circle", xref: "x", yref: "y", x0: p[0] - size, x1: p[0] + size, y0: p[1] - size, y1: p[1] + size,
-    editable: true, line: { color: COLORS.L }, fillcolor: "rgba(31,78,156,0.15)",
-  }));
-  const traces = [
-    { x: poles.map((p) => p[0]), y: poles.map((p) => p[1]), mode: "markers", name: "poles", marker: { symbol: "x", size: 11, color: COLORS.L } },
-    { x: zeros.map((z) => z[0]), y: zeros.map((z) => z[1]), mode: "markers", name: "zeros", marker: { symbol: "circle-open", size: 11, color: COLORS.S } },
-  ];
-  return [traces, {
-    title: { text: "Gp: poles and zeros (drag a pole; the DC gain is kept)", font: { size: 13 } },
-    margin: { l: 45, r: 10, t: 30, b: 35 }, showlegend: false,
-    xaxis: { range: [-span, span * 0.3], title: { text: "Re s" }, zeroline: true },
-    yaxis: { range: [-span * 0.6, span * 0.6], title: { text: "Im s" }, zeroline: true, scaleanchor: "x" },
-    shapes,
-  }];
+  // a handle on each pole of the upper half-plane: its conjugate follows, a real pole stays real
+  const upper = poles.filter((p) => p[1] >= 0);
+  const handles = upper.map((p) => ({ x: p[0], y: p[1], r: span * 0.04, color: COLORS.L, fill: "rgba(31,78,156,0.15)",
+    onDrop: () => onPoleDrop(handles) }));
+  return {
+    title: "Gp: poles and zeros (drag a pole; the DC gain is kept)", xlabel: "Re s", fixed: true,
+    panels: [{
+      ylabel: "Im s", xrange: [-span, span * 0.3], yrange: [-span * 0.6, span * 0.6], equal: true, series: [],
+      markers: [{ name: "poles", x: poles.map((p) => p[0]), y: poles.map((p) => p[1]), symbol: "x", size: 11, color: COLORS.L },
+        { name: "zeros", x: zeros.map((z) => z[0]), y: zeros.map((z) => z[1]), symbol: "o", size: 11, color: COLORS.S }],
+      hlines: [{ y: 0, color: "#bbb" }], handles,
+    }],
+    vlines: [{ x: 0, color: "#bbb" }],
+  };
 }
 
 function responses(res) {
   const st = res.responses.step, sn = res.responses.sine;
-  const layout = {
-    title: { text: `responses: ${key("r", COLORS.r)} (dotted), ${key("y", COLORS.L)} to the step, ${key("y", COLORS.T)} to the sine; ${key("u", COLORS.u)} (step), ${key("u", COLORS.phase)} (sine)`, font: { size: 13 } },
-    margin: { l: 50, r: 10, t: 30, b: 35 }, showlegend: false,
-    xaxis: { title: { text: "t (s)" }, anchor: "y3" },
-    yaxis: { domain: [0.7, 1], title: { text: "step" } }, yaxis2: { domain: [0.37, 0.65], title: { text: "sine" } },
-    yaxis3: { domain: [0, 0.32], title: { text: "u" } }, annotations: [],
+  const spec = {
+    title: `responses: ${key("r", COLORS.r)} (dotted), ${key("y", COLORS.L)} to the step, ${key("y", COLORS.T)} to the sine; ${key("u", COLORS.u)} (step), ${key("u", COLORS.phase)} (sine)`,
+    xlabel: "t (s)",
   };
   const unstable = !res.verdicts.stable || st.diverged || sn.diverged;
   if (unstable) {
-    layout.annotations.push({ xref: "paper", yref: "paper", x: 0.5, y: 0.5, showarrow: false,
-      text: "UNSTABLE: the closed loop diverges, so no response is drawn", font: { size: 18, color: "#c62828" } });
-    return [[{ x: st.t, y: st.r, name: "r (step)", line: { color: COLORS.r } }], layout];
+    spec.panels = [{ ylabel: "step", series: [{ x: st.t, y: st.r, name: "r (step)", color: COLORS.r }],
+      notes: [{ x: 0.5, y: 0.5, align: "center", size: 18, color: "#c62828",
+        text: "UNSTABLE: the closed loop diverges, so no response is drawn" }] }];
+    return spec;
   }
-  const traces = [
-    { x: st.t, y: st.r, name: "r", line: { color: COLORS.r, dash: "dot" } },
-    { x: st.t, y: st.y, name: "y (step)", line: { color: COLORS.L } },
-    { x: sn.t, y: sn.r, name: "r (sine)", yaxis: "y2", line: { color: COLORS.r, dash: "dot" } },
-    { x: sn.t, y: sn.y, name: "y (sine)", yaxis: "y2", line: { color: COLORS.T } },
-    { x: st.t, y: st.u, name: "u (step)", yaxis: "y3", line: { color: COLORS.u } },
-    { x: sn.t, y: sn.u, name: "u (sine)", yaxis: "y3", line: { color: COLORS.phase, width: 1 } },
+  const step = [
+    { x: st.t, y: st.r, name: "r", color: COLORS.r, dash: "dot" },
+    { x: st.t, y: st.y, name: "y (step)", color: COLORS.L },
   ];
   for (const cand of overlays()) {
     const cs = cand.result.responses.step;
-    if (cs.y) traces.push({ x: cs.t, y: cs.y, name: `y ${cand.name}`, line: { dash: "dash", width: 1 } });
+    if (cs.y) step.push({ x: cs.t, y: cs.y, name: `y ${cand.name}`, color: "#888", dash: "dash", width: 1 });
   }
-  return [traces, layout];
+  spec.panels = [
+    { ylabel: "step", series: step },
+    { ylabel: "sine", series: [{ x: sn.t, y: sn.r, name: "r (sine)", color: COLORS.r, dash: "dot" },
+      { x: sn.t, y: sn.y, name: "y (sine)", color: COLORS.T }] },
+    { ylabel: "u", series: [{ x: st.t, y: st.u, name: "u (step)", color: COLORS.u },
+      { x: sn.t, y: sn.u, name: "u (sine)", color: COLORS.phase, width: 1 }] },
+  ];
+  return spec;
 }
 
 async function render(res) {
@@ -592,18 +590,20 @@ async function render(res) {
   $("plant-text").textContent = "G = " + res.plant_text;
   $("primary-text").textContent = "Gp = " + res.primary.text;
   const eps = Number($("filter-eps").value);
-  const plots = [["p-bode", bode(res)], ["p-nyquist", nyquist(res)], ["p-theorem2", theorem2(res, eps)],
-    ["p-pz", pzmap(res)], ["p-responses", responses(res)]];
+  const plots = [["p-bode", bode], ["p-nyquist", nyquist], ["p-theorem2", (r) => theorem2(r, eps)],
+    ["p-pz", pzmap], ["p-responses", responses]];
   const times = {};
   const pzKey = JSON.stringify(res.primary);
-  for (const [id, [traces, layout]] of plots) {
+  for (const [id, spec] of plots) {
     if (id === "p-pz" && pzKey === state.pzKey) continue;  // Gp unchanged: the map is too
     const t0 = performance.now();
-    await Plotly.react(id, traces, layout, PLOT_CONFIG);
+    AodiPlot.draw($(id), spec(res));
     times[id] = performance.now() - t0;
   }
   state.pzKey = pzKey;
   window.__aodiPlotTimes = times;
+  // the page's time includes the browser's paint of the canvases
+  await new Promise((resolve) => requestAnimationFrame(() => resolve()));
 }
 
 // ---- dragging on the plots ---------------------------------------------------------------------
@@ -613,13 +613,6 @@ function setEps(eps) {
   $("filter-eps").value = fmt(eps, 6);
   $("eps-slider").value = Math.log10(eps);
   schedule();
-}
-
-function onTheorem2Drag(ev) {
-  const x = ev["shapes[0].x0"];
-  if (x === undefined) return;
-  // a shape's position comes in data units (rad/s), on a log axis too
-  setEps(1 / Number(x));
 }
 
 // prod(-r) over roots given as numbers or [re, im] (a conjugate pair's two entries give |r|^2)
@@ -639,21 +632,22 @@ function dcGain(res) {
   return Number($("primary-gain").value) * prodNeg(res.primary.zeros) / prodNeg(res.primary.poles);
 }
 
-function onPoleDrag(ev) {
+// a pole's handle dropped: Gp's poles from the handles (conjugates follow), its DC gain kept
+function onPoleDrop(handles) {
   const res = state.lastResult;
-  if (!res || !Object.keys(ev).some((k) => /^shapes\[\d+\]\.x0$/.test(k))) return;
+  if (!res) return;
   const form = $("primary-form").value;
   if (form !== "coeff" && form !== "zpk") { showError("drag a pole of a Gp given by coefficients or poles", $("primary-poles")); return; }
   const upper = res.primary.poles.filter((p) => p[1] >= 0);
-  const shapes = $("p-pz").layout.shapes;
   const dc = dcGain(res);
   const poles = [];
   upper.forEach((p, i) => {
-    const re = (shapes[i].x0 + shapes[i].x1) / 2;
-    const im = p[1] === 0 ? 0 : Math.abs((shapes[i].y0 + shapes[i].y1) / 2);  // a real pole stays real
+    // the digits the editor shows, so that the gain keeps the DC gain of the Gp analysed
+    const re = Number(fmt(handles[i].x));
+    const im = p[1] === 0 ? 0 : Math.abs(Number(fmt(handles[i].y)));  // a real pole stays real
     if (im === 0) poles.push(re); else poles.push([re, im], [re, -im]);
   });
-  const zeros = res.primary.zeros.map((z) => (z[1] === 0 ? z[0] : [z[0], z[1]]));
+  const zeros = res.primary.zeros.map((z) => (z[1] === 0 ? Number(fmt(z[0])) : [Number(fmt(z[0])), Number(fmt(z[1]))]));
   setForm("primary", "zpk");
   $("primary-zeros").value = formatRoots(zeros);
   $("primary-poles").value = formatRoots(poles);
@@ -730,13 +724,6 @@ async function start() {
   $("export").addEventListener("click", () => download("/api/export", "aodi_ctrl.zip"));
   $("btn-certify").addEventListener("click", certifyBox);
   schedule();
-  // the plots exist after the first answer; hook the drags then
-  const hook = setInterval(() => {
-    if (!$("p-theorem2").on) return;
-    clearInterval(hook);
-    $("p-theorem2").on("plotly_relayout", onTheorem2Drag);
-    $("p-pz").on("plotly_relayout", onPoleDrag);
-  }, 50);
 }
 
 start();
