@@ -46,12 +46,16 @@ def main(samples: int) -> None:
     rational = time.perf_counter() - t0
     print("| work | wall time | result |")
     print("|---|---|---|")
-    print(f"| Rohrs' box certified, rtol 1e-3 | {robust:.2f} s | margin in [{m.lower:.5f}, "
-          f"{m.upper:.5f}], {m.boxes} sub-boxes |")
+    print(
+        f"| Rohrs' box certified, rtol 1e-3 | {robust:.2f} s | margin in [{m.lower:.5f}, "
+        f"{m.upper:.5f}], {m.boxes} sub-boxes |"
+    )
     print(f"| its campaign, {samples} samples, 2 workers | {campaign:.2f} s | |")
     print(f"| ratio certified / campaign | {robust / campaign:.2f} | target <= 2 |")
-    print(f"| interval cubic (3 parameters, rational), rtol 1e-3 | {rational:.2f} s | margin in "
-          f"[{k.lower:.5f}, {k.upper:.5f}] |")
+    print(
+        f"| interval cubic (3 parameters, rational), rtol 1e-3 | {rational:.2f} s | margin in "
+        f"[{k.lower:.5f}, {k.upper:.5f}] |"
+    )
 
 
 if __name__ == "__main__":

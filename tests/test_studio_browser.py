@@ -102,9 +102,7 @@ def test_a_delay_beyond_the_margin_shows_unstable_at_once(page):
     edit(page, "#plant-delay", f"{1.25 * margin:.4f}")
     assert page.inner_text("#v-stable .value") == "UNSTABLE"
     assert "bad" in page.get_attribute("#v-stable", "class")
-    notes = page.evaluate(
-        "document.getElementById('p-responses').aodi.notes"
-    )
+    notes = page.evaluate("document.getElementById('p-responses').aodi.notes")
     assert any("UNSTABLE" in t for t in notes)
     edit(page, "#plant-delay", "0")
     assert page.inner_text("#v-stable .value") == "STABLE"

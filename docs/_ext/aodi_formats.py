@@ -34,6 +34,8 @@ CAMPAIGN = [
     ("[campaign]", "aodi.campaign.spec:CampaignOptions"),
     ("[uncertain.NAME] (one table a parameter)", "aodi.campaign.spec:Uncertain"),
 ]
+
+
 def _load(path: str) -> Any:
     import importlib
 

@@ -31,8 +31,10 @@ print("destabilising plant:", {k: round(v, 4) for k, v in m.worst.items()})
 # parameters the bracket stops at its budget of sub-boxes before its tolerance; both ends
 # still hold, and say the same.)
 peak = worst_small_gain(family, rtol=1e-2)
-print(f"sup over the box of |(1 - G/Gp) Q| in [{peak.lower:.4g}, {peak.upper:.4g}]"
-      f" (to rtol: {peak.certified})")
+print(
+    f"sup over the box of |(1 - G/Gp) Q| in [{peak.lower:.4g}, {peak.upper:.4g}]"
+    f" (to rtol: {peak.certified})"
+)
 
 # %%
 # The certified boundary (12 rays here; ``aodi robust --out`` draws 24).

@@ -325,12 +325,10 @@ def characteristic_log_derivative(
 
     Parameters
     ----------
-    a, b_z, c_z, d_zz : ndarray
-        The blocks of :func:`characteristic_values`.
-    taus : ndarray
-        The channels' delays.
+    a, b_z, c_z, d_zz, taus : ndarray
+        The blocks and the delays, as :func:`characteristic_values` takes them.
     s : ndarray
-        Complex points, one-dimensional.
+        One-dimensional complex points (Newton's iterates, a contour's samples).
 
     Returns
     -------
@@ -364,10 +362,8 @@ def newton_roots(
 
     Parameters
     ----------
-    a, b_z, c_z, d_zz : ndarray
-        The blocks of :func:`characteristic_values`.
-    taus : ndarray
-        The channels' delays.
+    a, b_z, c_z, d_zz, taus : ndarray
+        The loop's canonical form (:func:`characteristic_values`' blocks and delays).
     starts : ndarray
         Where the iterations start.
     max_iter : int
@@ -656,10 +652,8 @@ def refined_turn(
 
     Parameters
     ----------
-    a, b_z, c_z, d_zz : ndarray
-        The blocks of :func:`characteristic_values`.
-    taus : ndarray
-        The channels' delays.
+    a, b_z, c_z, d_zz, taus : ndarray
+        The characteristic function's matrices and delays (:func:`characteristic_values`).
     grid : ndarray
         Sorted frequencies (rad/s).
     band : ndarray of int

@@ -57,7 +57,7 @@ def to_control(model: TransferFunction) -> control.TransferFunction:
     Parameters
     ----------
     model : TransferFunction
-        The model.
+        An aodi model; its delay travels as an attribute (python-control ignores it).
 
     Returns
     -------
@@ -100,17 +100,17 @@ def from_control(sys: Any, *, delay: float | None = None) -> TransferFunction:
     sys : control.TransferFunction or control.StateSpace
         A continuous-time SISO system.
     delay : float, optional
-        The input delay (s).
+        The input delay (s); default the object's ``delay`` attribute, else 0.
 
     Returns
     -------
     TransferFunction
-        The same system.
+        The same system, as coefficients.
 
     Raises
     ------
     ModelError
-        For a discrete-time or MIMO system.
+        For an object that is not a python-control system, or a discrete-time or MIMO one.
     """
     if not isinstance(sys, control.LTI):
         raise ModelError(f"expected a python-control LTI system, got {type(sys).__name__}")
@@ -135,7 +135,7 @@ def to_scipy(model: TransferFunction) -> scipy.signal.TransferFunction:
     Parameters
     ----------
     model : TransferFunction
-        The model.
+        An aodi model (scipy.signal has no delays: a warning says so when it has one).
 
     Returns
     -------

@@ -293,7 +293,7 @@ class DelayedSystem:
         Parameters
         ----------
         s : array_like
-            Complex points.
+            Complex points, any shape (``1j * omega`` for a frequency response).
 
         Returns
         -------
@@ -325,12 +325,12 @@ class DelayedSystem:
         Parameters
         ----------
         omega : array_like
-            Frequencies (rad/s).
+            Real frequencies (rad/s), any shape.
 
         Returns
         -------
         ndarray
-            The response.
+            ``H(j omega)``, each delay exact.
         """
         return self.evaluate(1j * np.asarray(omega, dtype=np.float64))
 
@@ -346,7 +346,7 @@ class DelayedSystem:
         Parameters
         ----------
         s : array_like
-            Complex points.
+            Where to evaluate ``chi``: complex points of any shape.
 
         Returns
         -------
@@ -369,12 +369,12 @@ class DelayedSystem:
         Parameters
         ----------
         s : array_like
-            Complex points.
+            Complex points of any shape (Newton's iterates, a contour's samples).
 
         Returns
         -------
         ndarray
-            The shape of *s*.
+            ``chi'/chi`` at *s*, the shape of *s*.
         """
         z = np.asarray(s, dtype=np.complex128).reshape(-1)
         a, _, b_z, _, c_z, _, _, _, d_zz = self._blocks()
@@ -390,18 +390,14 @@ class DelayedSystem:
         Parameters
         ----------
         starts : array_like
-            Where the iterations start.
-        max_iter : int
-            Steps allowed per start.
-        tol, stall_tol : float
-            The relative step sizes of convergence and of a stalled iteration.
-        stall_steps : int
-            How many steps a stall looks back.
+            Complex starting points, one iteration each (a Pade model's modes, say).
+        max_iter, tol, stall_tol, stall_steps
+            The stopping rules, as :func:`aodi._characteristic.newton_roots` takes them.
 
         Returns
         -------
         roots, errors : ndarray
-            Per start; meaningful where *converged*.
+            One of each per start, meaningful where *converged*.
         converged : ndarray of bool
             Where the iteration converged.
         """
@@ -487,12 +483,12 @@ class DelayedSystem:
         Parameters
         ----------
         order : int
-            The approximant's order.
+            The order of each channel's approximant (``control.pade``'s ``n``).
 
         Returns
         -------
         StateSpace
-            The approximation.
+            The approximation, balanced.
         """
         if int(order) != order or order < 1:
             raise ModelError(f"Pade order must be a positive integer, got {order!r}")

@@ -254,7 +254,7 @@ class Loop:
         Parameters
         ----------
         s : array_like
-            Complex points.
+            Complex points of any shape.
 
         Returns
         -------

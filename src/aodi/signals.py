@@ -93,7 +93,7 @@ def filtered_step(start: float = 1.0, amplitude: float = 1.0) -> Signal:
     Returns
     -------
     Signal
-        ``r = yd/(s+1)`` in closed form.
+        ``r(t)``, vectorised over *t*, 0 before *start*.
     """
 
     def r(t: ArrayLike) -> NDArray[np.float64]:

@@ -211,7 +211,7 @@ def delay_margin(loop: Loop) -> float:
     >>> from aodi.models import TransferFunction
     >>> from aodi.controller import AODIDesign
     >>> from aodi.loop import ClosedLoop
-    >>> Gp = TransferFunction([1.0], [1.0, 1.0])
+    >>> Gp = TransferFunction([2.0], [1.0, 2.0])  # G = Gp: L = 1/(eps s) whatever Gp is
     >>> round(delay_margin(ClosedLoop(AODIDesign.from_eps(Gp, 0.1), Gp)), 9)  # (pi/2) / 10
     0.157079633
     """

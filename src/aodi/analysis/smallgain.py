@@ -449,7 +449,7 @@ def relative_peak(loop: ClosedLoop) -> SmallGainResult:
     Parameters
     ----------
     loop : ClosedLoop
-        The controller (``Gp``, ``Q``) around the true plant ``G`` (delay exact).
+        The loop whose relative error ``Delta = (G - Gp)/Gp`` is formed.
 
     Returns
     -------

@@ -195,11 +195,11 @@ def loop_run(loop: Loop, name: str, dt: float) -> TimeResponse:
     Parameters
     ----------
     loop : Loop
-        The loop.
+        Any controller around its plant.
     name : str
-        A key of :data:`SCENARIOS`.
+        The scenario (``step``, ``sine``, ...: a key of :data:`SCENARIOS`).
     dt : float
-        Step (s).
+        The simulation's step (s).
 
     Returns
     -------

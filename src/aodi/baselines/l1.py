@@ -59,12 +59,12 @@ class L1Adaptive:
     bound: float = 100.0
 
     def parameters(self) -> dict[str, float | str]:
-        """The parameters, for reports.
+        """The reference system, the filter, the adaptation gain and the bound, for reports.
 
         Returns
         -------
-        dict
-            Name and value.
+        dict of str to float or str
+            Name and value, as the comparison's tables print them.
         """
         return {"reference_system": f"{self.m:g}/(s + {self.m:g})",
                 "filter": f"{self.omega:g}/(s + {self.omega:g})", "gamma": self.gamma,

@@ -66,12 +66,12 @@ class MRAC:
             raise ModelError(f"rule must be 'lyapunov' or 'mit', got {self.rule!r}")
 
     def parameters(self) -> dict[str, float | str]:
-        """The parameters, for reports.
+        """The reference model's pole, the adaptation gain, the initial gains and the rule.
 
         Returns
         -------
-        dict
-            Name and value.
+        dict of str to float or str
+            For the reports' parameter tables.
         """
         return {"reference_model_pole": self.model_pole, "gamma": self.gamma,
                 "k_r0": self.k_r0, "k_y0": self.k_y0, "rule": self.rule}  # fmt: skip

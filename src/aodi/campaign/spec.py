@@ -255,12 +255,12 @@ class CampaignSpec:
         Parameters
         ----------
         values : mapping of str to float
-            Parameter values.
+            A value for each uncertain parameter (a sample's, or the nominal).
 
         Returns
         -------
         System
-            The plant.
+            The plant, built as ``aodi analyze`` builds the ``[plant]`` table.
         """
         return self.plant_spec(values).build_plant()
 
@@ -324,12 +324,13 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     Returns
     -------
     CampaignSpec
-        The specification.
+        The specification, with relative data paths resolved from the file's folder.
 
     Raises
     ------
     ConfigError
-        For anything that does not fit: one line naming the key.
+        For a file that cannot be read or parsed, or anything that does not fit: one
+        line naming the key.
     """
     return parse_campaign(_read_toml(path), str(path), str(Path(path).resolve().parent))
 

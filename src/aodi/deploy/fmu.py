@@ -505,7 +505,7 @@ def fmu_sources(
     Parameters
     ----------
     ctrl : DigitalController
-        The discretised controller.
+        The controller the FMU steps (its C is that of :func:`aodi.deploy.cexport.c_source`).
     prefix : str, optional
         The C prefix, the FMU's model identifier and file name.
     version : {2, 3}, optional

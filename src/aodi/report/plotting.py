@@ -103,7 +103,7 @@ def plot_magnitudes(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        One log-log axis, a line per curve (and the point and the line at 1 if asked).
     """
     fig = Figure(figsize=(7.0, 4.5), layout="constrained")
     ax = fig.subplots()
@@ -147,7 +147,7 @@ def plot_tracking(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        Two rows (``r`` with ``y``; ``e``) and a column per response.
     """
     ncol = len(panels)
     fig = Figure(figsize=(5.0 * ncol, 6.0), layout="constrained")
@@ -200,7 +200,7 @@ def plot_response(res: TimeResponse, *, title: str = "", **_: Any) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        Three axes stacked over one time axis: ``r`` with ``y``, ``u``, ``e``.
     """
     fig = Figure(figsize=(7.0, 7.0), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
@@ -243,16 +243,16 @@ def plot_bode(curves: LoopCurves, margins: Margins, *, title: str = "") -> Figur
     Parameters
     ----------
     curves : LoopCurves
-        The loop's curves.
+        The loop's curves: ``L``, ``S``, ``T`` and the phase of ``L``.
     margins : Margins
-        Marked on the plot.
+        The gain and phase margins and the modulus peak, marked where they occur.
     title : str, optional
-        Figure title.
+        Figure title (default "Bode plot of the loop").
 
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        The magnitudes (dB) above the phase (deg), on one frequency axis.
     """
     fig = Figure(figsize=(7.5, 6.5), layout="constrained")
     mag, ph = fig.subplots(2, 1, sharex=True)
@@ -300,16 +300,17 @@ def plot_nyquist(curves: LoopCurves, margins: Margins, *, title: str = "") -> Fi
     Parameters
     ----------
     curves : LoopCurves
-        The loop's curves.
+        The loop's curves: ``L(jw)`` is drawn.
     margins : Margins
-        Marked on the plot.
+        The modulus margin (the circle's radius about ``-1``), the gain and phase margins
+        (marked on the curve) and the delay margin (noted).
     title : str, optional
-        Figure title.
+        Figure title (default "Nyquist plot of L = C G").
 
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        One axis of equal scales, ``L(jw)`` and its mirror ``L(-jw)``.
     """
     fig = Figure(figsize=(6.5, 6.0), layout="constrained")
     ax = fig.subplots()
@@ -361,7 +362,7 @@ def plot_theorem2(curves: LoopCurves, peak: SmallGainResult, *, title: str = "")
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        One log-log axis: the three curves, the line at 1 and the peak.
     """
     view = theorem2_view(curves, peak)
     fig = plot_magnitudes(view.omega, view.curves,
@@ -386,7 +387,7 @@ def plot_loop_responses(step: TimeResponse, sine: TimeResponse) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        Two columns (step, sine) of three rows (``r`` with ``y``, ``u``, ``e``).
     """
     fig = Figure(figsize=(10.0, 7.5), layout="constrained")
     axes = fig.subplots(3, 2, sharex="col")
@@ -420,7 +421,7 @@ def plot_error_bound(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        One bar a run (its largest ``|e|``) under the bound's line.
     """
     fig = Figure(figsize=(6.5, 4.0), layout="constrained")
     ax = fig.subplots()
@@ -456,7 +457,7 @@ def plot_spaghetti(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        One axis of error traces, the nominal's drawn over the samples'.
     """
     fig = Figure(figsize=(8.0, 4.0), layout="constrained")
     ax = fig.subplots()
@@ -496,7 +497,7 @@ def plot_histograms(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        A histogram a metric, on a grid of axes.
     """
     names = list(columns)
     ncol = min(3, max(len(names), 1))
@@ -546,7 +547,7 @@ def plot_stability_scatter(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        One scatter of the samples, stable and unstable in two colours.
     """
     fig = Figure(figsize=(6.0, 5.0), layout="constrained")
     ax = fig.subplots()
@@ -610,7 +611,7 @@ def plot_comparison(runs: Mapping[str, Any], scenario: str) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        A row per controller (the run and its window), or a grid of panels.
     """
     names = list(runs)
     longest = max(names, key=lambda n: runs[n].t[-1])
@@ -677,7 +678,7 @@ def plot_metric_bars(values: Mapping[str, Mapping[str, float | None]], metric: s
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        Grouped bars: a group per scenario, a bar per controller.
     """
     ctrls = list(values)
     scenarios = list(next(iter(values.values())))
@@ -716,7 +717,7 @@ def plot_batch_iae(iae: Mapping[str, Mapping[str, tuple[float | None, float | No
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        Two bar charts (setpoint, load) of the IAE ratios, a group per plant.
     """
     plants = [p for p, row in iae.items() if row.get("simc", (None, None))[0] is not None]
     fig = Figure(figsize=(10.0, 6.4), layout="constrained")
@@ -769,7 +770,7 @@ def plot_batch_responses(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        A row per plant, the setpoint and the load response side by side.
     """
     plants = list(runs)
     fig = Figure(figsize=(9.0, 2.3 * len(plants) + 0.6), layout="constrained")
@@ -816,7 +817,7 @@ def plot_robust_boundary(
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (built without pyplot; save it with ``savefig``).
+        One axis over the two parameters: the boundary, the two boxes, the worst plant.
     """
     fig = Figure(figsize=(6.5, 6.2), layout="constrained")
     ax = fig.subplots()

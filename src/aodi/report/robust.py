@@ -72,9 +72,9 @@ def write_robust_report(
     Parameters
     ----------
     document : RobustDocument
-        The certified margin and its box.
+        What ``robust.json`` holds: the file, the box and the certified margin.
     boundary : Boundary
-        The rays' brackets over two parameters.
+        The boundary drawn in ``boundary.png``.
     out : Path
         The folder.
     worst : str, optional

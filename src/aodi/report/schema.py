@@ -574,7 +574,7 @@ def schema_text(name: str) -> str:
     Parameters
     ----------
     name : str
-        A key of :data:`KINDS`.
+        The kind (``"analysis"``, ``"tune"``, ...: a key of :data:`KINDS`).
 
     Returns
     -------

@@ -60,7 +60,7 @@ def stability_word(v: StabilityVerdict) -> str:
     Parameters
     ----------
     v : StabilityVerdict
-        The verdict.
+        Theorem 1's verdict (its ``stable`` and ``marginal`` flags decide).
 
     Returns
     -------

@@ -47,11 +47,11 @@ class RobustDelayMargin:
     certified : bool
         ``upper - lower <= rtol * upper``.
     reason : str
-        How the bracket was found, or why it is wider than asked.
+        How the bracket was found, or which limit left it wider than asked.
     rtol : float
-        The relative width asked for.
+        The relative width of the bracket asked for.
     boxes : int
-        Sub-boxes evaluated in all.
+        Sub-boxes of parameters and delay evaluated in all.
     """
 
     lower: float

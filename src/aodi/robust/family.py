@@ -203,7 +203,7 @@ class Family:
         Parameters
         ----------
         p : mapping of str to float
-            A value for each parameter.
+            A point of the box, one value per parameter (floats, not balls).
 
         Returns
         -------

@@ -101,7 +101,7 @@ def document_toml(document: Mapping[str, Any]) -> str:
     Parameters
     ----------
     document : mapping
-        A studio document.
+        A studio document (the page's editors as JSON) that the studio accepted.
 
     Returns
     -------
@@ -111,7 +111,7 @@ def document_toml(document: Mapping[str, Any]) -> str:
     Examples
     --------
     >>> print(document_toml({"plant": {"num": [1.0], "den": [1.0, 1.0]},
-    ...                      "primary": {"num": [1.0], "den": [1.0, 1.0]},
+    ...                      "primary": {"num": [2.0], "den": [1.0, 2.0]},
     ...                      "filter": {"eps": 0.1}, "digital": {"ts": 0.01}}))
     # written by aodi studio; run: aodi analyze FILE.toml
     <BLANKLINE>
@@ -126,11 +126,11 @@ def document_toml(document: Mapping[str, Any]) -> str:
     <BLANKLINE>
     [primary]
     num = [
-        1.0,
+        2.0,
     ]
     den = [
         1.0,
-        1.0,
+        2.0,
     ]
     <BLANKLINE>
     [filter]
@@ -322,7 +322,7 @@ class StudioSession:
         Parameters
         ----------
         document : mapping
-            A studio document.
+            The page's editors as JSON: the analysis tables and ``digital``.
 
         Returns
         -------
@@ -344,7 +344,7 @@ class StudioSession:
         Parameters
         ----------
         document : mapping
-            A studio document.
+            The design on the page (refused as ``aodi analyze`` refuses its file).
 
         Returns
         -------
@@ -423,7 +423,7 @@ class StudioSession:
         Parameters
         ----------
         document : mapping
-            A studio document.
+            The design whose plant is sampled.
         uncertain : mapping
             ``{NAME: {"target": ..., "uniform": [lo, hi]}, ...}``.
         samples : int, optional
@@ -492,7 +492,7 @@ class StudioSession:
         Parameters
         ----------
         document : mapping
-            A studio document.
+            The design: its controller is fixed, its plant the box's nominal.
         uncertain : mapping
             ``{NAME: {"target": ..., "uniform": [lo, hi]}, ...}``.
         rtol : float, optional
@@ -558,7 +558,7 @@ class StudioSession:
         Parameters
         ----------
         document : mapping
-            A studio document.
+            The design whose report is written.
 
         Returns
         -------

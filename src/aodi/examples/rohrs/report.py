@@ -47,12 +47,12 @@ def document(rep: Reproduction) -> Document:
     Parameters
     ----------
     rep : Reproduction
-        The computed example and its claims.
+        Rohrs' example computed (:class:`RohrsResults`) and the paper's claims judged.
 
     Returns
     -------
     Document
-        The report's content.
+        The report's content, rendered as ``report.md`` and ``report.html``.
     """
     res = cast(RohrsResults, rep.results)  # a Reproduction of this example holds its results
     doc = Document(TITLE)
@@ -183,7 +183,7 @@ def figures(res: RohrsResults) -> dict[str, Figure]:
     Returns
     -------
     dict of str to Figure
-        The figures, keyed by file stem.
+        ``fig2``, ``fig3`` and one comparison figure per motivation scenario.
     """
     sm = res.summary
     fig2 = plot_magnitudes(
@@ -215,16 +215,16 @@ def reproduce(out: Path, *, dt: float = DEFAULT_DT, progress: bool = False) -> R
     Parameters
     ----------
     out : Path
-        The folder to write.
+        The folder to write (``aodi reproduce rohrs --out`` gives ``OUT/rohrs``).
     dt : float, optional
-        Simulation step (s).
+        Simulation step (s) of the step and sine responses.
     progress : bool, optional
-        Progress on stderr.
+        One line on stderr before the computation.
 
     Returns
     -------
     Reproduction
-        The result tree and the claims the files show.
+        The results and the claims judged, as ``metrics.json`` holds them.
     """
     if progress:
         print("rohrs: computing ...", file=sys.stderr)

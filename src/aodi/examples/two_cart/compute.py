@@ -26,6 +26,7 @@ from ...signals import DEFAULT_DT, time_grid
 from ...simulation import simulate
 from ...summary import LoopSummary, summarize
 from ...tuning import TuneResult, tune
+from . import model
 from .model import (
     APPROX_BAND,
     CASES,
@@ -40,10 +41,6 @@ from .model import (
     REFERENCE_START,
     T_FINAL,
     TAU,
-    TUNE_EPS_RANGE,
-    TUNE_MARGIN,
-    TUNE_ORDERS,
-    TUNE_POINTS,
     XI_GAIN,
     XI_POLE,
     CartParameters,
@@ -189,9 +186,10 @@ def _tuning(
         "nominal_delay": plant(NOMINAL, tau=TAU),
         "perturbed_delay": plant(PERTURBED, tau=TAU),
     }
-    tuned = tune(gp, list(tune_set.values()), orders=list(TUNE_ORDERS),
-                 margin="delay", required=TUNE_MARGIN, eps_range=TUNE_EPS_RANGE,
-                 points=TUNE_POINTS, progress=progress)  # fmt: skip
+    # the paper's tuning settings, one group in the model module
+    tuned = tune(gp, list(tune_set.values()), orders=list(model.TUNE_ORDERS),
+                 margin="delay", required=model.TUNE_MARGIN, eps_range=model.TUNE_EPS_RANGE,
+                 points=model.TUNE_POINTS, progress=progress)  # fmt: skip
     design = AODIDesign(gp, lowpass(tuned.eps, tuned.N))
     summaries = {
         name: summarize(design, G, t_final=T_FINAL, dt=dt, reference_start=REFERENCE_START)

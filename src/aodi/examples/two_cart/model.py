@@ -138,7 +138,7 @@ def matrices(
     Parameters
     ----------
     p : CartParameters
-        The carts.
+        The masses, springs and dampers.
 
     Returns
     -------
@@ -185,9 +185,9 @@ def rational_plant(
     Parameters
     ----------
     p : CartParameters, optional
-        The carts.
+        The carts (default the nominal ones).
     gain : tuple of float, optional
-        The state feedback K.
+        ``K`` of ``u_applied = u + K x`` (default the paper's).
 
     Returns
     -------
@@ -215,11 +215,11 @@ def plant(
     Parameters
     ----------
     p : CartParameters, optional
-        The carts.
+        Masses, springs and dampers (default :data:`NOMINAL`).
     gain : tuple of float, optional
-        The state feedback K.
+        The state feedback K, acting through the delayed actuator.
     tau : float, optional
-        The actuator delay (s).
+        The actuator delay (s), exact.
     with_load : bool, optional
         Add ``xi`` as a second input.
 

@@ -55,12 +55,13 @@ def document(rep: Reproduction) -> Document:
     Parameters
     ----------
     rep : Reproduction
-        The computed example and its claims.
+        The two carts computed (:class:`TwoCartResults`: the four cases, the tuning) and
+        the paper's claims judged.
 
     Returns
     -------
     Document
-        The report's content.
+        The sections, in the order above.
     """
     res = cast(TwoCartResults, rep.results)  # a Reproduction of this example holds its results
     doc = Document(TITLE)
@@ -248,7 +249,7 @@ def figures(res: TwoCartResults) -> dict[str, Figure]:
     Returns
     -------
     dict of str to Figure
-        The figures, keyed by file stem.
+        ``fig5`` to ``fig8``.
     """
     sg0 = res.cases["nominal_no_delay"].summary.small_gain
     fig5 = plot_magnitudes(
@@ -287,16 +288,16 @@ def reproduce(out: Path, *, dt: float = DEFAULT_DT, progress: bool = False) -> R
     Parameters
     ----------
     out : Path
-        The folder to write.
+        The folder to write (``OUT/two-cart`` for ``aodi reproduce two-cart``).
     dt : float, optional
-        Simulation step (s).
+        Simulation step (s) of every case's responses.
     progress : bool, optional
-        Progress on stderr.
+        Progress bars on stderr (the cases, the tuning).
 
     Returns
     -------
     Reproduction
-        The result tree and the claims the files show.
+        The four cases, the tuning and the claims judged (``metrics.json``).
     """
     res = compute(dt=dt, progress=progress)
     rep = Reproduction(example="two-cart", settings=model_settings(model), results=res,
