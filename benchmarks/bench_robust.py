@@ -6,8 +6,11 @@ Rohrs' four-parameter box (``examples/rohrs_campaign.toml``: gain, a complex pol
 real and imaginary parts, the delay) certified by ``aodi.robust.stability_margin`` to
 ``rtol = 1e-3``, against the wall time of the same file's campaign of SAMPLES samples on
 the two local workers (``aodi campaign``, cluster start included), in one run. Also a
-three-parameter rational family (Kharitonov's interval cubic of tests/test_robust.py).
-Target (issue 29): the certified margin in at most twice the campaign's wall time.
+three-parameter rational family (Kharitonov's interval cubic of tests/test_robust.py),
+and the two carts' box (``examples/two_cart_campaign.toml``: two springs and two dampers,
+the actuator delay inside the state feedback) against its own campaign.
+Targets (issue 29): the certified margin in at most twice the campaign's wall time for
+Rohrs' box, five times for the carts'.
 """
 
 from __future__ import annotations
@@ -25,8 +28,9 @@ from aodi.robust import Box, Family, stability_margin
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main(samples: int) -> None:
-    path = ROOT / "examples" / "rohrs_campaign.toml"
+def _certified_against_campaign(name: str, samples: int) -> tuple[float, float, object]:
+    """The file's box certified to rtol 1e-3 and its campaign of *samples* (wall times)."""
+    path = ROOT / "examples" / name
     family = Family.from_campaign(path)
     stability_margin(family, rtol=1e-1)  # the compiled verdicts warmed up
     t0 = time.perf_counter()
@@ -37,6 +41,10 @@ def main(samples: int) -> None:
         t0 = time.perf_counter()
         run_campaign(spec, Path(tmp) / "c", workers=2)
         campaign = time.perf_counter() - t0
+    return robust, campaign, m
+
+
+def main(samples: int) -> None:
     cubic = Family(Controller.error_feedback(TransferFunction([1.0], [1.0])),
                    num=lambda p: [1.0], den=lambda p: [1.0, p["a2"], p["a1"], p["a0"]],
                    box=Box({"a2": (2.0, 3.0, 4.0), "a1": (1.5, 3.0, 4.0),
@@ -46,12 +54,15 @@ def main(samples: int) -> None:
     rational = time.perf_counter() - t0
     print("| work | wall time | result |")
     print("|---|---|---|")
-    print(
-        f"| Rohrs' box certified, rtol 1e-3 | {robust:.2f} s | margin in [{m.lower:.5f}, "
-        f"{m.upper:.5f}], {m.boxes} sub-boxes |"
-    )
-    print(f"| its campaign, {samples} samples, 2 workers | {campaign:.2f} s | |")
-    print(f"| ratio certified / campaign | {robust / campaign:.2f} | target <= 2 |")
+    for label, name, target in (("Rohrs' box", "rohrs_campaign.toml", 2),
+                                ("the two carts' box", "two_cart_campaign.toml", 5)):  # fmt: skip
+        robust, campaign, m = _certified_against_campaign(name, samples)
+        print(
+            f"| {label} certified, rtol 1e-3 | {robust:.2f} s | margin in [{m.lower:.5f}, "
+            f"{m.upper:.5f}], {m.boxes} sub-boxes |"
+        )
+        print(f"| its campaign, {samples} samples, 2 workers | {campaign:.2f} s | |")
+        print(f"| ratio certified / campaign | {robust / campaign:.2f} | target <= {target} |")
     print(
         f"| interval cubic (3 parameters, rational), rtol 1e-3 | {rational:.2f} s | margin in "
         f"[{k.lower:.5f}, {k.upper:.5f}] |"

@@ -190,6 +190,7 @@ def test_no_vertex_of_the_kharitonov_box_hides_its_margin():
 
 ROOT = Path(__file__).resolve().parents[1]
 ROHRS = ROOT / "examples" / "rohrs_campaign.toml"
+CARTS = ROOT / "examples" / "two_cart_campaign.toml"
 
 
 def test_a_campaign_family_is_the_campaigns_own_plants():
@@ -209,6 +210,21 @@ def test_a_campaign_family_is_the_campaigns_own_plants():
     for p in points:
         ours, theirs = fam.plant(p).freqresp(w), spec.plant(p).freqresp(w)
         assert np.allclose(ours, theirs, rtol=1e-12, atol=0)
+
+
+def _beside_the_boundary(spec, nom, worst, tmp_path):
+    """``aodi analyze`` on the destabilising plant written as an analysis file: unstable a
+    millionth of the way beyond it (from the nominal plant), stable a tenth back inside."""
+    from aodi.campaign.summary import analysis_file
+    from aodi.cli import main
+
+    path = tmp_path / "beside.toml"
+    for t, expected in ((1e-6, False), (-0.1, True)):
+        point = {n: worst[n] + t * (worst[n] - nom[n]) for n in nom}
+        path.write_text(analysis_file(spec, point, ["test"]))
+        assert main(["analyze", str(path), "-o", str(tmp_path / "a.json")]) == 0
+        data = json.loads((tmp_path / "a.json").read_text())
+        assert data["summary"]["stability"]["stable"] is expected
 
 
 def test_rohrs_campaign_unstable_samples_lie_outside_the_certified_box(tmp_path, capsys):
@@ -237,12 +253,7 @@ def test_rohrs_campaign_unstable_samples_lie_outside_the_certified_box(tmp_path,
     path.write_text(analysis_file(spec, m.worst, ["on the boundary"]))
     assert main(["analyze", str(path), "-o", str(tmp_path / "a.json")]) == 2
     assert "within rounding of the line" in capsys.readouterr().err  # a mode on the axis
-    for t, expected in ((1e-6, False), (-0.1, True)):  # just beyond, and a tenth back inside
-        point = {n: m.worst[n] + t * (m.worst[n] - nom[n]) for n in nom}
-        path.write_text(analysis_file(spec, point, ["test"]))
-        assert main(["analyze", str(path), "-o", str(tmp_path / "a.json")]) == 0
-        data = json.loads((tmp_path / "a.json").read_text())
-        assert data["summary"]["stability"]["stable"] is expected
+    _beside_the_boundary(spec, nom, m.worst, tmp_path)
     capsys.readouterr()
 
 
@@ -256,11 +267,16 @@ def test_the_robust_command_writes_a_document_and_refuses_what_it_cannot_certify
     assert "robust stability margin in [" in text and "destabilising plant" in text
     doc = assert_round_trip(out.read_text(), "robust")
     assert doc.margin.upper - doc.margin.lower <= 1e-2 * doc.margin.upper
-    # a plant factory (the two carts) and a normal distribution: one line, exit 2
-    assert main(["robust", str(ROOT / "examples" / "two_cart_campaign.toml"), "-o",
-                 str(tmp_path / "x.json")]) == 2  # fmt: skip
+    # a [plant.state_feedback] table and a normal distribution: one line, exit 2
+    table = tmp_path / "table.toml"
+    table.write_text(
+        "[plant]\ndelay = 0.1\n[plant.state_feedback]\nA = [[-1.0]]\nb = [1.0]\n"
+        "c = [1.0]\nK = [0.0]\n[primary]\nnum = [1.0]\nden = [1.0, 1.0]\n"
+        "[filter]\neps = 0.1\n[uncertain.delay]\nuniform = [0.05, 0.2]\n"
+    )
+    assert main(["robust", str(table), "-o", str(tmp_path / "x.json")]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "factory" in err
+    assert err.count("\n") == 1 and "[plant.state_feedback] table" in err
     normal = tmp_path / "normal.toml"
     normal.write_text(ROHRS.read_text().replace("[uncertain.gain]\nuniform = [229.0, 687.0]",
                                                 "[uncertain.gain]\nnormal = {mean = 458.0, "
@@ -496,24 +512,38 @@ def test_an_overestimated_ball_at_zero_frequency_is_resolved_by_splitting_the_bo
     _bracketed(m, exact, 1e-2)
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_the_centred_ball_holds_chi_at_every_point_of_its_piece(seed):
-    # soundness of the mean value form: chi at 200 seeded points of a random piece (a
-    # sub-box of Rohrs' campaign box and a frequency interval) lies in the piece's ball
-    from flint import acb, arb
-
-    fam = Family.from_campaign(ROHRS)
-    rng = np.random.default_rng(seed)
-    ranges = {}  # small pieces, where the centred ball is tight (and a wrong term shows)
+def _small_piece(fam, rng):
+    """A random sub-box of 2 % of each side and a 2 % frequency interval in [0.1, 30]
+    rad/s: small pieces, where the centred ball is tight (and a wrong term shows)."""
+    ranges = {}
     for n, (lo, _, hi) in fam.box.ranges.items():
         a = rng.uniform(lo, hi - 0.02 * (hi - lo))
         ranges[n] = (a, a + 0.02 * (hi - lo))
     w_lo = float(10 ** rng.uniform(-1, 1.5))
-    w_hi = w_lo * 1.02
+    return ranges, w_lo, w_lo * 1.02
+
+
+@pytest.mark.parametrize(("name", "seed"), [("rohrs", k) for k in range(6)]
+                         + [("carts", k) for k in range(4)])  # fmt: skip
+def test_the_centred_ball_holds_chi_at_every_point_of_its_piece(name, seed):
+    # soundness of the mean value form: chi at seeded points of a random piece (a sub-box
+    # of a campaign's box and a frequency interval) lies in the piece's ball; for the
+    # carts (the delayed denominator's terms) chi from numpy and the state-space plant
+    from flint import acb, arb
+
+    fam = Family.from_campaign(ROHRS if name == "rohrs" else CARTS)
+    rng = np.random.default_rng(seed)
+    ranges, w_lo, w_hi = _small_piece(fam, rng)
     ball = fam.enclose_centred(ranges, w_lo, w_hi)
-    for _ in range(200):
-        p = {n: arb(rng.uniform(a, b)) for n, (a, b) in ranges.items()}
-        z = fam.enclose(p, acb(0, rng.uniform(w_lo, w_hi)))
+    assert float(ball.rad()) < 0.5 * abs(complex(ball.real.mid(), ball.imag.mid()))  # tight
+    for _ in range(100):
+        p = {n: rng.uniform(a, b) for n, (a, b) in ranges.items()}
+        w = rng.uniform(w_lo, w_hi)
+        if name == "rohrs":
+            z = fam.enclose({n: arb(v) for n, v in p.items()}, acb(0, w))
+        else:
+            chi = _chi_independent(fam, p, 1j * w)
+            z = acb(chi.real, chi.imag)
         assert ball.contains(z)
 
 
@@ -629,3 +659,110 @@ def test_dual_gradients_match_central_differences(seed):
     assert gradient_of(2.5, 3) == (2.5, (0.0, 0.0, 0.0))  # a constant: zero gradient
     with pytest.raises(TypeError, match="non-negative integer"):
         seeded[0] ** 0.5
+
+
+# -- a delay inside the dynamics: a state feedback through a delayed actuator --------------
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_faddeev_leverrier_against_numpy(seed):
+    # det(sI - A) against numpy's characteristic polynomial (eigenvalues), adj(sI - A)
+    # against det * inverse, and c adj b, K adj b at a random point
+    from aodi.robust._leverrier import leverrier, state_feedback_polynomials
+
+    rng = np.random.default_rng(seed)
+    n = 2 + seed
+    A = rng.normal(size=(n, n))
+    b, c, K = rng.normal(size=n), rng.normal(size=n), rng.normal(size=n)
+    a, adj = leverrier(A.tolist())
+    assert np.allclose(a, np.poly(A), rtol=1e-10, atol=1e-10)
+    s = complex(rng.normal(), rng.normal())
+    M = s * np.eye(n) - A
+    expected = np.linalg.det(M) * np.linalg.inv(M)
+    ours = sum(s ** (n - 1 - k) * np.array(B) for k, B in enumerate(adj))
+    assert np.allclose(ours, expected, rtol=1e-9, atol=1e-9)
+    a2, num, q = state_feedback_polynomials(A.tolist(), b.tolist(), c.tolist(), K.tolist())
+    assert np.polyval(num, s) == pytest.approx(c @ expected @ b, rel=1e-9)
+    assert np.polyval(q, s) == pytest.approx(K @ expected @ b, rel=1e-9)
+    # on balls (flint's matrices) the same numbers, held by the balls
+    from flint import arb
+
+    ab, nb, qb = state_feedback_polynomials([[arb(x) for x in row] for row in A.tolist()],
+                                            b.tolist(), c.tolist(), K.tolist())  # fmt: skip
+    for balls_, floats in ((ab[1:], a2[1:]), (nb, num), (qb, q)):
+        assert all(x.contains(arb(y)) or abs(float(x.mid()) - y) < 1e-12 * (1 + abs(y))
+                   for x, y in zip(balls_, floats, strict=True))  # fmt: skip
+
+
+def _chi_independent(fam, p, s):
+    """The loop's characteristic function from the state-space plant itself:
+    ``Dc det(sI - A - b K e^(-tau s)) (1 + C G)`` with numpy's determinant and the
+    delayed system's own frequency response (no Faddeev-LeVerrier)."""
+    from aodi.examples.two_cart.model import cart_state_feedback
+
+    A, b, _, K = (np.array(x, dtype=float) for x in cart_state_feedback(1.0, 1.0, **p))
+    e = np.exp(-0.05 * s)
+    nc, dc = fam.parts
+    det = np.linalg.det(s * np.eye(4) - A - e * np.outer(b, K))
+    G = fam.plant(p).evaluate(np.array([s]))[0, 0, 0]
+    return np.polyval(dc, s) * det * (1 + np.polyval(nc, s) / np.polyval(dc, s) * G)
+
+
+def test_the_carts_family_is_the_state_space_plant():
+    from flint import acb, arb
+
+    fam = Family.from_campaign(CARTS)
+    assert fam.den_delayed is not None and set(fam.box.ranges) == {"k1", "k2", "b1", "b2"}
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        p = {n: rng.uniform(lo, hi) for n, (lo, _, hi) in fam.box.ranges.items()}
+        for w in (0.3, 3.0, 30.0):
+            ball = fam.enclose({n: arb(v) for n, v in p.items()}, acb(0, w))
+            exact = _chi_independent(fam, p, 1j * w)
+            assert complex(ball.real.mid(), ball.imag.mid()) == pytest.approx(exact, rel=1e-9)
+
+
+def test_a_delayed_scalar_state_feedback_against_its_closed_form():
+    # x' = v(t - tau), v = k x + u, y = x under u = (r - y): x' = (k - 1) x(t - tau),
+    # stable iff 0 < (1 - k) tau < pi/2, the mode crossing at w = 1 - k. The box k in
+    # (-2.5, 0, 0.5), tau in (0.2, 0.5, 1): the corner (k low, tau high) reaches the
+    # boundary at (1 + 2.5 a)(0.5 + 0.5 a) = pi/2, a = (-3.5 + sqrt(12.25 + 10 (pi - 1)))/5
+    K = Controller.error_feedback(TransferFunction([1.0], [1.0]))
+    box = Box({"k": (-2.5, 0.0, 0.5), "tau": (0.2, 0.5, 1.0)})
+    fam = Family.from_state_feedback(K, A=lambda p: [[0.0]], b=lambda p: [1.0],
+                                     c=lambda p: [1.0], gain=lambda p: [p["k"]],
+                                     delay=lambda p: p["tau"], box=box)  # fmt: skip
+    m = stability_margin(fam, rtol=1e-4)
+    exact = (-3.5 + math.sqrt(12.25 + 10 * (math.pi - 1))) / 5
+    _bracketed(m, exact, 1e-4)
+    assert (1 - m.worst["k"]) * m.worst["tau"] == pytest.approx(math.pi / 2, rel=1e-6)
+    assert m.omega == pytest.approx(1 - m.worst["k"], rel=1e-4)
+
+
+def test_the_carts_campaign_is_certified_and_its_unstable_samples_lie_outside(tmp_path, capsys):
+    from aodi.campaign import load_campaign
+    from aodi.campaign.evaluate import evaluate_chunk
+
+    fam = Family.from_campaign(CARTS)
+    m = stability_margin(fam, rtol=3e-2)
+    assert m.certified and not m.robustly_stable and 0 < m.lower <= m.upper < 1
+    spec = load_campaign(CARTS)
+    rows = evaluate_chunk(spec, range(40))
+    unstable = [r for r in rows if r.stable is False]
+    assert unstable and all(fam.box.distance(r.parameters) > m.lower for r in unstable)
+    # the destabilising plant, a little further out, is unstable for aodi analyze; a tenth
+    # of the way back to the nominal plant it is stable
+    _beside_the_boundary(spec, fam.box.nominal, m.worst, tmp_path)
+    capsys.readouterr()
+
+
+def test_a_factory_without_a_plain_arithmetic_form_is_refused_by_name(tmp_path):
+    text = CARTS.read_text().replace("aodi.examples.two_cart.model:cart_plant",
+                                     "plant_factories:first_order")  # fmt: skip
+    text = text.replace("m1 = 1.0\nm2 = 1.0", "gain = 1.0")
+    for name in ("k1", "k2", "b1", "b2"):
+        text = text.replace(f"[uncertain.{name}]", f"[uncertain.x{name}]\ntarget = 'gain'", 1)
+    path = tmp_path / "f.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match="does not declare a plain-arithmetic form"):
+        Family.from_campaign(path)

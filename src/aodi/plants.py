@@ -31,12 +31,20 @@ from .statespace import StateSpace
 from .system import System
 
 __all__ = [
+    "STATE_FEEDBACK_FORM",
     "call_factory",
     "factory_parameters",
     "load_factory",
     "rational_state_feedback_plant",
+    "state_feedback_form",
     "state_feedback_plant",
+    "with_state_feedback_form",
 ]
+
+#: The attribute by which a plant factory declares its plain-arithmetic state feedback.
+STATE_FEEDBACK_FORM = "state_feedback_form"
+
+StateFeedbackForm = Callable[..., tuple[Any, Any, Any, Any]]
 
 
 def state_feedback_plant(
@@ -159,6 +167,51 @@ def load_factory(path: str) -> Callable[..., Any]:
     if "delay" not in inspect.signature(func).parameters:
         raise ModelError(f"the plant factory {path} must take a 'delay' parameter")
     return func
+
+
+def with_state_feedback_form(
+    form: StateFeedbackForm,
+) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Declare that a plant factory is a state feedback through its delayed actuator.
+
+    *form* takes the factory's named parameters (``delay`` apart) and returns
+    ``(A, b, c, K)`` of :func:`state_feedback_plant` in plain arithmetic (``+ - * /``, no
+    numpy or math calls), so that it evaluates on intervals: :mod:`aodi.robust` then
+    certifies a campaign over the factory's parameters.
+
+    Parameters
+    ----------
+    form : callable
+        ``(**parameters) -> (A, b, c, K)``, the factory's own parameters and defaults.
+
+    Returns
+    -------
+    callable
+        A decorator that marks the factory and returns it unchanged.
+    """
+
+    def mark(factory: Callable[..., Any]) -> Callable[..., Any]:
+        setattr(factory, STATE_FEEDBACK_FORM, form)
+        return factory
+
+    return mark
+
+
+def state_feedback_form(path: str) -> StateFeedbackForm | None:
+    """The plain-arithmetic ``(A, b, c, K)`` a factory declared, or None.
+
+    Parameters
+    ----------
+    path : str
+        The factory, ``"module:function"`` (imported by :func:`load_factory`).
+
+    Returns
+    -------
+    callable or None
+        What :func:`with_state_feedback_form` attached to the factory.
+    """
+    form: StateFeedbackForm | None = getattr(load_factory(path), STATE_FEEDBACK_FORM, None)
+    return form
 
 
 def factory_parameters(path: str) -> tuple[str, ...]:

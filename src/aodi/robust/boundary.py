@@ -52,10 +52,12 @@ class Boundary:
 
 def _ray_margin(family: Family, at: Any, rtol: float) -> RobustMargin:
     """The margin of the one-parameter family ``t -> at(t)``, ``t`` in ``[0, 1]``."""
-    ray = Family(family.design or family.K, num=_along(family.num, at),
-                 den=_along(family.den, at),
-                 delay=None if family.delay is None else _along(family.delay, at),
-                 box=Box({"t": (0.0, 0.0, 1.0)}))  # fmt: skip
+    along = {name: None if f is None else _along(f, at)
+             for name, f in (("num", family.num), ("den", family.den), ("delay", family.delay),
+                             ("den_delayed", family.den_delayed),
+                             ("inner_delay", family.inner_delay),
+                             ("realise", family.realise))}  # fmt: skip
+    ray = family.derived(box=Box({"t": (0.0, 0.0, 1.0)}), **along)
     return stability_margin(ray, rtol=rtol, max_scaling=1.0)
 
 

@@ -7,12 +7,15 @@ imaginary part (``poles[i].re``, ``poles[i].im``; its conjugate entry follows, s
 pair enters as ``s^2 - 2 re s + re^2 + im^2``), the ``gain`` of a zero/pole/gain
 plant and the ``delay``. A uniform or log-uniform table gives the range, a list of
 values its smallest and largest; a normal distribution has unbounded support and is
-refused by name, and so is a plant factory or a state-feedback plant (not plain
-arithmetic of its parameters).
+refused by name. A plant factory that declares its plain-arithmetic state feedback
+(:func:`aodi.plants.with_state_feedback_form`, as the two carts' ``cart_plant`` does)
+gives a family of :meth:`aodi.robust.Family.from_state_feedback` over its parameters and
+its ``delay``; another factory, or a ``[plant.state_feedback]`` table, is refused by name.
 """
 
 from __future__ import annotations
 
+import inspect
 import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -22,6 +25,7 @@ from ..campaign.spec import CampaignSpec, Uncertain, load_campaign
 from ..config import PlantSpec
 from ..controller import AODIDesign
 from ..errors import ConfigError
+from ..plants import load_factory, state_feedback_form
 from .box import Box
 
 __all__ = ["CampaignParts", "campaign_parts"]
@@ -34,19 +38,23 @@ class CampaignParts(NamedTuple):
     ----------
     design : AODIDesign
         The file's design.
-    num, den : callable
-        ``p -> coefficients`` of the plant, in plain arithmetic.
+    num, den : callable or None
+        ``p -> coefficients`` of the plant, in plain arithmetic (None for a state
+        feedback).
     delay : callable or None
-        ``p -> the plant's delay``.
+        ``p -> the plant's delay`` (the actuator's for a state feedback).
     box : Box
         The ``[uncertain.*]`` ranges around the file's plant.
+    state_feedback : callable or None
+        ``p -> (A, b, c, K)`` of a factory's declared state feedback.
     """
 
     design: AODIDesign
-    num: Callable[[Mapping[str, Any]], list[Any]]
-    den: Callable[[Mapping[str, Any]], list[Any]]
+    num: Callable[[Mapping[str, Any]], list[Any]] | None
+    den: Callable[[Mapping[str, Any]], list[Any]] | None
     delay: Callable[[Mapping[str, Any]], Any] | None
     box: Box
+    state_feedback: Callable[[Mapping[str, Any]], tuple[Any, Any, Any, Any]] | None = None
 
 
 _TARGET = re.compile(r"^(num|den|zeros|poles)\[(\d+)\](?:\.(re|im))?$")
@@ -169,11 +177,13 @@ def campaign_parts(source: str | Path | CampaignSpec) -> CampaignParts:
     """
     spec = source if isinstance(source, CampaignSpec) else load_campaign(source)
     plant = spec.analysis.config.plant
-    if plant.factory is not None or plant.state_feedback is not None:
-        kind = f"the factory {plant.factory!r}" if plant.factory else "a state-feedback plant"
-        raise ConfigError(f"the campaign's plant is {kind}: aodi.robust bounds plants given by "
-                          "coefficients or by zeros, poles and gain (plain arithmetic of the "
-                          "parameters); this one is not certified yet")  # fmt: skip
+    if plant.factory is not None:
+        return _factory_parts(spec, plant.factory)
+    if plant.state_feedback is not None:
+        raise ConfigError("the campaign's plant is a [plant.state_feedback] table: aodi.robust "
+                          "certifies a state feedback given by a factory that declares its "
+                          "plain-arithmetic form (aodi.plants.with_state_feedback_form), or a "
+                          "plant given by coefficients or by zeros, poles and gain")  # fmt: skip
     targets = {n: u.target or n for n, u in spec.uncertain.items()}
     ranges = {}
     for name, u in spec.uncertain.items():
@@ -202,6 +212,42 @@ def campaign_parts(source: str | Path | CampaignSpec) -> CampaignParts:
     else:
         delay = None if fixed_delay == 0.0 else (lambda p: fixed_delay)
     return CampaignParts(spec.analysis.design, num, den, delay, box)
+
+
+def _factory_parts(spec: CampaignSpec, path: str) -> CampaignParts:
+    """The parts of a campaign over a factory's parameters (and its delay), from the
+    plain-arithmetic state feedback it declares."""
+    form = state_feedback_form(path)
+    if form is None:
+        raise ConfigError(f"the campaign's plant is the factory {path!r}, which does not declare "
+                          "a plain-arithmetic form (aodi.plants.with_state_feedback_form), so "
+                          "aodi.robust cannot bound it over the box")  # fmt: skip
+    plant = spec.analysis.config.plant
+    signature = inspect.signature(load_factory(path)).parameters
+    fixed = {n: float(v.default) for n, v in signature.items()
+             if n != "delay" and v.default is not inspect.Parameter.empty}  # fmt: skip
+    fixed.update(plant.parameters or {})
+    targets = {n: u.target or n for n, u in spec.uncertain.items()}
+    ranges = {}
+    for name, u in spec.uncertain.items():
+        t = targets[name]
+        if t != "delay" and t not in fixed:
+            raise ConfigError(f"uncertain target {t!r} is not a parameter of the factory {path} "
+                              f"(it takes {', '.join(signature)})")  # fmt: skip
+        lo, hi = _range(name, u)
+        ranges[name] = (lo, float(plant.delay) if t == "delay" else fixed[t], hi)
+    by_target = {t: n for n, t in targets.items()}
+    delay_name = by_target.get("delay")
+    fixed_delay = float(plant.delay)
+
+    def matrices(p: Mapping[str, Any]) -> tuple[Any, Any, Any, Any]:
+        values = {n: p[by_target[n]] if n in by_target else v for n, v in fixed.items()}
+        return form(**values)
+
+    def delay(p: Mapping[str, Any]) -> Any:
+        return p[delay_name] if delay_name is not None else fixed_delay
+
+    return CampaignParts(spec.analysis.design, None, None, delay, Box(ranges), matrices)
 
 
 def _coefficients(

@@ -84,8 +84,7 @@ def with_extra_delay(family: Family, d: float) -> Family:
     def delay(p: Mapping[str, Any]) -> Any:
         return p[EXTRA] if base is None else base(p) + p[EXTRA]
 
-    return Family(family.design or family.K, num=family.num, den=family.den, delay=delay,
-                  box=Box(ranges))  # fmt: skip
+    return family.derived(delay=delay, box=Box(ranges))
 
 
 def _smallest_margin(

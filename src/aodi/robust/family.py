@@ -16,6 +16,13 @@ The closed loop's modes, other than the controller's fixed modes (the poles of
     chi(s, p) = den(p)(s) Dc(s) + num(p)(s) Nc(s) e^(-delay(p) s),
 
 which :meth:`Family.enclose` bounds over a sub-box and a frequency interval.
+
+A plant whose delay sits inside its dynamics, a state feedback through a delayed
+actuator (:meth:`Family.from_state_feedback`, the two carts), is
+``G = num e^(-delay s) / (den + den_delayed e^(-inner_delay s))``
+(:mod:`aodi.robust._leverrier`), and its loop's characteristic function gains the
+term ``den_delayed(p)(s) Dc(s) e^(-inner_delay(p) s)``; it stays retarded as long as
+``den_delayed`` has a lower degree than ``den``.
 """
 
 from __future__ import annotations
@@ -31,6 +38,9 @@ from ..controller import AODIDesign, Controller
 from ..errors import ConfigError, ModelError
 from ..loop import ClosedLoop, Loop
 from ..models import TransferFunction
+from ..system import System
+from ._dual import Dual
+from ._leverrier import state_feedback_polynomials
 from ._pieces import horner
 from .box import Box
 from .campaign import campaign_parts
@@ -38,6 +48,41 @@ from .campaign import campaign_parts
 __all__ = ["Family"]
 
 Coefficients = Callable[[Mapping[str, Any]], Sequence[Any]]
+
+
+def _degree(coefficients: Sequence[Any]) -> int:
+    """The degree of a polynomial of floats (highest power first), leading zeros skipped."""
+    values = [float(c) for c in coefficients]
+    first = next((i for i, v in enumerate(values) if v != 0.0), len(values) - 1)
+    return len(values) - 1 - first
+
+
+#: How many points or sub-boxes a state-feedback family keeps the polynomials of.
+MEMO_SIZE = 4096
+
+
+def _key(v: Any) -> Any:
+    """A hashable identity of a parameter's value: a float, a ball, or a dual of balls
+    (exact: a ball's midpoint and radius by their own bits)."""
+    if isinstance(v, Dual):
+        return ("dual", _key(v.value), tuple(_key(g) for g in v.grad))
+    if isinstance(v, int | float):
+        return float(v)
+    return (v.mid().man_exp(), v.rad().man_exp())
+
+
+def _behind_delay(G: System, d: float) -> System:
+    """*G* behind an input delay *d* >= 0 (exact: one more delay channel)."""
+    if d < 0:
+        raise ConfigError(f"the plant's input delay is {d:g} s shorter than its inner delay; "
+                          "the delay of num must include the actuator's")  # fmt: skip
+    if d == 0:
+        return G
+    from ..delay import connect, stack
+
+    pipe = TransferFunction([1.0], [1.0], delay=d)
+    return connect(stack(pipe, G), M=[[0.0, 0.0], [1.0, 0.0]], N=[[1.0], [0.0]],
+                   outputs=[[0.0, 1.0]])  # fmt: skip
 
 
 def _listed(value: Any) -> list[Any]:
@@ -89,6 +134,9 @@ class Family:
     den: Coefficients
     delay: Callable[[Mapping[str, Any]], Any] | None
     box: Box
+    den_delayed: Coefficients | None = None
+    inner_delay: Callable[[Mapping[str, Any]], Any] | None = None
+    realise: Callable[[Mapping[str, float]], System] | None = None
 
     def __init__(
         self,
@@ -99,6 +147,22 @@ class Family:
         delay: Callable[[Mapping[str, Any]], Any] | None = None,
         box: Box,
     ) -> None:
+        self._set(K, num=num, den=den, delay=delay, box=box)
+
+    def _set(
+        self,
+        K: Controller | AODIDesign,
+        *,
+        num: Coefficients,
+        den: Coefficients,
+        delay: Callable[[Mapping[str, Any]], Any] | None,
+        box: Box,
+        den_delayed: Coefficients | None = None,
+        inner_delay: Callable[[Mapping[str, Any]], Any] | None = None,
+        realise: Callable[[Mapping[str, float]], System] | None = None,
+    ) -> None:
+        """Set and validate the parts (``__init__``, :meth:`from_state_feedback`,
+        :meth:`derived`)."""
         design = K if isinstance(K, AODIDesign) else None
         controller = K.controller if isinstance(K, AODIDesign) else K
         if controller.feedback is None:
@@ -107,18 +171,22 @@ class Family:
                              "dead time)")  # fmt: skip
         C = controller.feedback
         for name, value in (("K", controller), ("box", box), ("design", design),
-                            ("parts", (C.num.tolist(), C.den.tolist()))):  # fmt: skip
+                            ("parts", (C.num.tolist(), C.den.tolist())), ("num", num),
+                            ("den", den), ("delay", delay), ("den_delayed", den_delayed),
+                            ("inner_delay", inner_delay), ("realise", realise)):  # fmt: skip
             object.__setattr__(self, name, value)
-        object.__setattr__(self, "num", num)
-        object.__setattr__(self, "den", den)
-        object.__setattr__(self, "delay", delay)
         try:
-            G = self.plant(box.nominal)
+            self.plant(box.nominal)  # a valid plant at the nominal point, or its error
+            if den_delayed is not None and len(den_delayed(box.nominal)) >= len(den(box.nominal)):
+                raise ConfigError("den_delayed(p) must have a lower degree than den(p): "
+                                  "otherwise the plant is neutral, which aodi.robust does not "
+                                  "certify")  # fmt: skip
         except KeyError as exc:
             raise ConfigError(f"the plant's functions use the parameter {exc}, which the box "
                               f"does not have (it has {', '.join(box)})") from None  # fmt: skip
         self._check_balls()
-        if G.relative_degree + C.relative_degree < 1:
+        nom = box.nominal
+        if _degree(den(nom)) - _degree(num(nom)) + C.relative_degree < 1:
             raise ConfigError("the loop C G is not strictly proper at the nominal plant: a "
                               "neutral family, which aodi.robust does not certify")  # fmt: skip
 
@@ -144,7 +212,117 @@ class Family:
             :mod:`aodi.robust.campaign`).
         """
         parts = campaign_parts(source)
+        form = parts.state_feedback
+        if form is not None and parts.delay is not None:
+            return cls.from_state_feedback(
+                parts.design, A=lambda p: form(p)[0], b=lambda p: form(p)[1],
+                c=lambda p: form(p)[2], gain=lambda p: form(p)[3], delay=parts.delay,
+                box=parts.box)  # fmt: skip
+        if parts.num is None or parts.den is None:
+            raise ConfigError("the campaign's plant has no coefficients to bound")
         return cls(parts.design, num=parts.num, den=parts.den, delay=parts.delay, box=parts.box)
+
+    @classmethod
+    def from_state_feedback(
+        cls,
+        K: Controller | AODIDesign,
+        *,
+        A: Callable[[Mapping[str, Any]], Sequence[Sequence[Any]]],
+        b: Callable[[Mapping[str, Any]], Sequence[Any]],
+        c: Callable[[Mapping[str, Any]], Sequence[Any]],
+        gain: Callable[[Mapping[str, Any]], Sequence[Any]],
+        delay: Callable[[Mapping[str, Any]], Any],
+        box: Box,
+    ) -> Family:
+        """The plants ``x' = A x + b v(t - tau)``, ``v = gain x + u``, ``y = c x`` over *box*.
+
+        A state feedback acting through a delayed actuator, as
+        :func:`aodi.plants.state_feedback_plant` builds it (the two carts): the delay sits
+        inside the dynamics. Its transfer function is
+        ``n e^(-tau s) / (a - q e^(-tau s))`` with polynomials that
+        :mod:`aodi.robust._leverrier` forms in plain arithmetic of the matrices, so that
+        they are bounded over a sub-box as the coefficients of :class:`Family` are; the
+        exact verdicts use the state-space plant itself.
+
+        Parameters
+        ----------
+        K : Controller or AODIDesign
+            The fixed controller, as for :class:`Family`.
+        A, b, c, gain : callable
+            ``p -> `` the state matrix (rows), the actuator, output and feedback vectors,
+            in plain arithmetic of the parameters.
+        delay : callable
+            ``p -> tau``, the actuator delay (s).
+        box : Box
+            The parameters' ranges.
+
+        Returns
+        -------
+        Family
+            The family, its plant's exact verdicts from the state-space plant.
+
+        Raises
+        ------
+        ConfigError
+            As for :class:`Family`, and for a delay that is not positive at the nominal
+            point.
+        """
+        from ..plants import state_feedback_plant
+
+        memo: dict[Any, Any] = {}  # num, den and den_delayed of one point or sub-box, once
+        last: list[Any] = [None, None]  # the mapping asked last (num, den, den_delayed ask it)
+
+        def polynomials(p: Mapping[str, Any]) -> tuple[list[Any], list[Any], list[Any]]:
+            if p is last[0]:
+                return last[1]
+            key = tuple((n, _key(v)) for n, v in p.items())
+            found = memo.get(key)
+            if found is None:
+                if len(memo) > MEMO_SIZE:
+                    memo.clear()
+                found = memo[key] = state_feedback_polynomials(A(p), b(p), c(p), gain(p))
+            last[0], last[1] = p, found
+            return found
+
+        def realise(p: Mapping[str, float]) -> System:
+            return state_feedback_plant(A(p), b(p), c(p), gain(p), delay=float(delay(p)))
+
+        if not float(delay(box.nominal)) > 0:
+            raise ConfigError("from_state_feedback: the actuator delay must be positive at the "
+                              "nominal point (without it the plant is a transfer function: "
+                              "give its num and den)")  # fmt: skip
+        family = cls.__new__(cls)
+        family._set(K, num=lambda p: polynomials(p)[1], den=lambda p: polynomials(p)[0],
+                    delay=delay, box=box, den_delayed=lambda p: [-x for x in polynomials(p)[2]],
+                    inner_delay=delay, realise=realise)  # fmt: skip
+        return family
+
+    def derived(self, **changes: Any) -> Family:
+        """This family with some of its parts replaced (``K``, ``num``, ``den``, ``delay``,
+        ``box``, ``den_delayed``, ``inner_delay``, ``realise``): a delay inside the dynamics
+        carries over.
+
+        Parameters
+        ----------
+        **changes
+            The parts to replace.
+
+        Returns
+        -------
+        Family
+            The new family (validated as a new one is).
+        """
+        parts: dict[str, Any] = {
+            "K": self.design or self.K, "num": self.num, "den": self.den, "delay": self.delay,
+            "box": self.box, "den_delayed": self.den_delayed, "inner_delay": self.inner_delay,
+            "realise": self.realise}  # fmt: skip
+        unknown = sorted(set(changes) - set(parts))
+        if unknown:
+            raise TypeError(f"Family.derived() got unknown parts {unknown}")
+        parts.update(changes)
+        family = type(self).__new__(type(self))
+        family._set(parts.pop("K"), **parts)
+        return family
 
     def _check_balls(self, functions: Sequence[tuple[str, Any]] | None = None) -> None:
         """Refuse, by name, functions that do not evaluate faithfully on balls: each value
@@ -152,7 +330,9 @@ class Family:
         ``math.exp`` or numpy call turns a ball into one number; a branch picks one side)."""
         from flint import arb
 
-        named = functions or (("num", self.num), ("den", self.den), ("delay", self.delay))
+        named = functions or (("num", self.num), ("den", self.den), ("delay", self.delay),
+                              ("den_delayed", self.den_delayed),
+                              ("inner_delay", self.inner_delay))  # fmt: skip
         ranges = self.box.ranges
         balls = {n: arb(lo).union(arb(hi)) for n, (lo, _, hi) in ranges.items()}
         sides = [(lo, hi) for lo, _, hi in ranges.values()]
@@ -180,7 +360,7 @@ class Family:
                     "or numpy functions or branches, so that it can be bounded over the box"
                 )
 
-    def plant(self, p: Mapping[str, float]) -> TransferFunction:
+    def plant(self, p: Mapping[str, float]) -> System:
         """The plant at the point *p*.
 
         Parameters
@@ -190,12 +370,16 @@ class Family:
 
         Returns
         -------
-        TransferFunction
-            ``num(p)/den(p) e^(-delay(p) s)``.
+        TransferFunction or DelayedSystem
+            ``num(p)/den(p) e^(-delay(p) s)``; for a delay inside the dynamics the plant
+            :attr:`realise` builds, behind the rest of ``delay(p)`` at its input.
         """
         tau = 0.0 if self.delay is None else float(self.delay(p))
-        return TransferFunction([float(c) for c in self.num(p)],
-                                [float(c) for c in self.den(p)], delay=tau)  # fmt: skip
+        if self.realise is None:
+            return TransferFunction([float(c) for c in self.num(p)],
+                                    [float(c) for c in self.den(p)], delay=tau)  # fmt: skip
+        inner = 0.0 if self.inner_delay is None else float(self.inner_delay(p))
+        return _behind_delay(self.realise(p), tau - inner)
 
     def loop(self, p: Mapping[str, float]) -> Loop:
         """The loop at the point *p* (an AOD-DI design's own :class:`ClosedLoop`).
@@ -255,6 +439,11 @@ class Family:
         nc, dc = self.parts
         ca = (arb_poly(list(reversed(self.den(p)))) * arb_poly(list(reversed(dc)))).coeffs()
         cb = (arb_poly(list(reversed(self.num(p)))) * arb_poly(list(reversed(nc)))).coeffs()
+        if self.den_delayed is not None:  # |e^(-inner j w)| = 1: its coefficients join cb's
+            cd = arb_poly(list(reversed(self.den_delayed(p)))) * arb_poly(list(reversed(dc)))
+            cb = [abs(x) for x in cb] + [arb(0)] * max(0, len(cd.coeffs()) - len(cb))
+            for i, x in enumerate(cd.coeffs()):
+                cb[i] += abs(x)
         n = len(ca) - 1
         if len(cb) > n:
             raise ConfigError("num(p) Nc can reach the degree of den(p) Dc in the box: the loop "
@@ -315,11 +504,21 @@ class Family:
         nc_s, dc_s = at(nc), at(dc)
         d_num = slope([v for v, _ in num]) * nc_s + n_s * slope(nc) - tau * n_s * nc_s
         d_chi_s = slope([v for v, _ in den]) * dc_s + d_s * slope(dc) + d_num * e
+        grads = [at([g[i] for _, g in den]) * dc_s + at([g[i] for _, g in num]) * nc_s * e
+                 - dtau[i] * s * n_s * nc_s * e for i in range(k)]  # fmt: skip
+        if self.den_delayed is not None:  # + den_delayed Dc e^(-inner s)
+            dd = [gradient_of(c, k) for c in self.den_delayed(seeded)]
+            inner, dinner = gradient_of(0.0 if self.inner_delay is None
+                                        else self.inner_delay(seeded), k)  # fmt: skip
+            e_in = (-inner * s).exp()
+            dd_s = at([v for v, _ in dd])
+            d_chi_s += (slope([v for v, _ in dd]) * dc_s + dd_s * slope(dc)
+                        - inner * dd_s * dc_s) * e_in  # fmt: skip
+            for i in range(k):
+                grads[i] += (at([g[i] for _, g in dd]) - dinner[i] * s * dd_s) * dc_s * e_in
         out = self.enclose({n: arb(v) for n, v in centre.items()}, s_c) + d_chi_s * (s - s_c)
         for i, name in enumerate(names):
-            d_i = (at([g[i] for _, g in den]) * dc_s + at([g[i] for _, g in num]) * nc_s * e
-                   - dtau[i] * s * n_s * nc_s * e)  # fmt: skip
-            out += d_i * (whole[name] - arb(centre[name]))
+            out += grads[i] * (whole[name] - arb(centre[name]))
         return out
 
     def enclose(self, p: Mapping[str, Any], s: Any) -> Any:
@@ -341,5 +540,9 @@ class Family:
 
         nc, dc = self.parts
         e = acb(1) if self.delay is None else (-(self.delay(p)) * s).exp()
-        return (horner(self.den(p), s) * horner(dc, s)
-                + horner(self.num(p), s) * horner(nc, s) * e)  # fmt: skip
+        dc_s = horner(dc, s)
+        out = horner(self.den(p), s) * dc_s + horner(self.num(p), s) * horner(nc, s) * e
+        if self.den_delayed is not None:
+            inner = 0 if self.inner_delay is None else self.inner_delay(p)
+            out += horner(self.den_delayed(p), s) * dc_s * (-inner * s).exp()
+        return out

@@ -170,6 +170,15 @@ def _exp(family: Family, p: Mapping[str, Any], s: Any) -> Any:
     return cmath.exp(-tau * s) if isinstance(s, complex) else (-tau * s).exp()
 
 
+def _rational_plants_only(family: Family, what: str) -> None:
+    """Refuse a family with a delay inside its plant's dynamics (its gains need the delayed
+    denominator in every bound below)."""
+    if family.den_delayed is not None:
+        raise ConfigError(f"{what}: the plant has a delay inside its dynamics (a state "
+                          "feedback through a delayed actuator); aodi.robust bounds its "
+                          "stability margin and delay margin, not yet its gains")  # fmt: skip
+
+
 def worst_gain(family: Family, output: str = "e", input: str = "r", *,
                rtol: float = 1e-3) -> RobustPeak:  # fmt: skip
     """The peak over frequency and the box of a closed-loop gain, as a certified bracket.
@@ -191,8 +200,10 @@ def worst_gain(family: Family, output: str = "e", input: str = "r", *,
     Raises
     ------
     ConfigError
-        For a gain not listed, a *rtol* not in (0, 1), or a box not certified stable.
+        For a gain not listed, a *rtol* not in (0, 1), a box not certified stable, or a
+        delay inside the plant's dynamics (not bounded here yet).
     """
+    _rational_plants_only(family, "worst_gain")
     if (output, input) not in GAINS:
         raise ConfigError(f"worst_gain takes e/r or y/r, not {output}/{input}")
     if not 0 < rtol < 1:
@@ -259,6 +270,8 @@ def worst_small_gain(family: Family, *, rtol: float = 1e-3) -> RobustPeak:
         If the family's controller is not such an AOD-DI design, or *rtol* is not in (0, 1).
     """
     from flint import arb_poly
+
+    _rational_plants_only(family, "worst_small_gain")
 
     d = family.design
     if d is None or not d.factorisation.is_trivial:

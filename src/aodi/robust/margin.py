@@ -51,6 +51,11 @@ MIN_WIDTH = 1e-9
 CENTRED_REACH = 0.3
 #: The frequency axis starts in this many geometric pieces from W * 1e-8 up to W.
 INITIAL_PIECES = 32
+#: Once a plant turns the loop unstable at the scaling ``upper``, the box scaled by
+#: ``upper (1 - JUMP rtol)`` is tried first (then bisection if that fails). The two carts'
+#: box to 1e-3 (one run each): bisection alone 510 498 sub-boxes / 202 s; the jump at
+#: 1 - 1e-3 alone 151 474 / 59 s.
+JUMP = 0.999
 #: Scalings are tried up to this one (a margin beyond it is reported as ``>= MAX_ALPHA``).
 MAX_ALPHA = 1e3
 
@@ -285,6 +290,26 @@ def _crossing(family: Family, q: Mapping[str, float]) -> dict[str, float]:
     return {n: nom[n] + hi * (q[n] - nom[n]) for n in nom}
 
 
+#: Corners of a scaled box judged exactly before its exclusion is tried, at most.
+CORNERS = 16
+
+
+def _unstable_corner(family: Family, alpha: float) -> dict[str, float] | None:
+    """A corner of the box scaled by *alpha* whose loop the exact verdict finds unstable
+    (the first :data:`CORNERS` corners), or None. A corner without a verdict (a delay a
+    rounding below 0 where the scalings stop) is no evidence: the exclusion decides."""
+    ranges = family.box.scaled(alpha)
+    for v in itertools.islice(itertools.product(*ranges.values()), CORNERS):
+        p = dict(zip(ranges, v, strict=True))
+        try:
+            unstable = not closed_loop_stability(family.loop(p)).stable
+        except AodiError:
+            continue
+        if unstable:
+            return p
+    return None
+
+
 def _destabilising(
     family: Family, alpha: float, candidate: dict[str, float] | None
 ) -> dict[str, float] | None:
@@ -390,7 +415,10 @@ def stability_margin(
 def _bracket(family: Family, rtol: float, bar: Any, top: float, client: Any) -> RobustMargin:
     """:func:`stability_margin`'s search, reporting each scaling tried to *bar*."""
 
-    def tried(out: Exclusion) -> Exclusion:
+    def tried(alpha: float) -> Exclusion:
+        corner = _unstable_corner(family, alpha)  # no exclusion can succeed: skip it
+        out = (Exclusion(False, corner, 0, "an unstable corner") if corner is not None
+               else certify(family, alpha, client=client))  # fmt: skip
         bar.update(1)
         bar.set_postfix_str(f"[{lower:.6g}, {upper:.6g}], {boxes + out.boxes} sub-boxes")
         return out
@@ -399,7 +427,7 @@ def _bracket(family: Family, rtol: float, bar: Any, top: float, client: Any) -> 
     cap = _delay_cap(family, top)
     alpha = min(1.0, cap)
     while alpha <= cap:  # the first scaling that fails, doubling from 1
-        out = tried(certify(family, alpha, client=client))
+        out = tried(alpha)
         boxes += out.boxes
         if out.certified:
             lower = alpha
@@ -415,15 +443,20 @@ def _bracket(family: Family, rtol: float, bar: Any, top: float, client: Any) -> 
         break
     if worst is not None:
         upper = family.box.distance(worst)
+    jump = True  # try the bracket's end at once: the crossing plant is usually the worst
     while worst is not None and upper - lower > rtol * upper:
-        mid = 0.5 * (lower + upper)
-        out = tried(certify(family, mid, client=client))
+        end = upper * (1.0 - JUMP * rtol)
+        mid = end if jump and end > lower else 0.5 * (lower + upper)
+        out = tried(mid)
         boxes += out.boxes
         if out.certified:
             lower = mid
             continue
         point = _destabilising(family, mid, out.candidate)
         if point is None or family.box.distance(point) >= upper:
+            if jump:  # the end was too close to certify: bisect instead
+                jump = False
+                continue
             why = f"stopped at {mid:.6g}: not certified ({out.why}) and no unstable plant found"
             break
         worst, upper = point, family.box.distance(point)

@@ -66,7 +66,7 @@ class RobustTuneResult:
 
 
 def _with_design(family: Family, design: AODIDesign) -> Family:
-    return Family(design, num=family.num, den=family.den, delay=family.delay, box=family.box)
+    return family.derived(K=design)
 
 
 def _feasible(family: Family, required: float, delay: float | None) -> bool:

@@ -508,7 +508,7 @@ class StudioSession:
         ------
         ConfigError
             For a box that does not fit the plant, a plant aodi.robust cannot bound (a
-            factory), or a nominal value outside its range.
+            factory without a plain-arithmetic form), or a nominal value outside its range.
         """
         import time
 

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,7 +39,11 @@ from ...delay import DelayedSystem
 from ...errors import ModelError
 from ...loop import Plant
 from ...models import TransferFunction
-from ...plants import rational_state_feedback_plant, state_feedback_plant
+from ...plants import (
+    rational_state_feedback_plant,
+    state_feedback_plant,
+    with_state_feedback_form,
+)
 from ...statespace import StateSpace
 
 __all__ = [
@@ -308,6 +313,47 @@ def primary_model() -> TransferFunction:
     return TransferFunction([0.1089], [1.0, 0.869, 0.3558, 0.04784])
 
 
+def cart_state_feedback(
+    m1: Any = 1.0,
+    m2: Any = 1.0,
+    k1: Any = NOMINAL.k1,
+    k2: Any = NOMINAL.k2,
+    b1: Any = NOMINAL.b1,
+    b2: Any = NOMINAL.b2,
+) -> tuple[list[list[Any]], list[Any], list[Any], list[Any]]:
+    """:func:`cart_plant`'s ``(A, b, c, K)`` in plain arithmetic of the parameters.
+
+    The same matrices as :func:`matrices`, as lists, so that they evaluate on intervals:
+    :mod:`aodi.robust` bounds a campaign over the carts' springs and dampers with them
+    (declared on :func:`cart_plant` by :func:`aodi.plants.with_state_feedback_form`; the
+    actuator delay is the factory's ``delay``).
+
+    Parameters
+    ----------
+    m1, m2, k1, k2, b1, b2 : float or ball
+        Masses (kg), springs (N/m), dampers (N s/m).
+
+    Returns
+    -------
+    A, b, c, K : list
+        The state matrix (rows), the actuator, output and feedback vectors.
+
+    Examples
+    --------
+    >>> A, b, c, K = cart_state_feedback()
+    >>> bool(np.allclose(A, matrices(NOMINAL)[0])), b, c
+    (True, [0.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 0.0])
+    """
+    A = [
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+        [-k1 / m1, k1 / m1, -b1 / m1, b1 / m1],
+        [k1 / m2, -(k1 + k2) / m2, b1 / m2, -(b1 + b2) / m2],
+    ]
+    return A, [0.0, 0.0, 1.0 / m1, 0.0], [0.0, 1.0, 0.0, 0.0], list(GAIN)
+
+
+@with_state_feedback_form(cart_state_feedback)
 def cart_plant(
     m1: float = 1.0,
     m2: float = 1.0,
