@@ -249,7 +249,7 @@ class Family:
         K : Controller or AODIDesign
             The fixed controller, as for :class:`Family`.
         A, b, c, gain : callable
-            ``p -> `` the state matrix (rows), the actuator, output and feedback vectors,
+            ``p ->`` the state matrix (rows), the actuator, output and feedback vectors,
             in plain arithmetic of the parameters.
         delay : callable
             ``p -> tau``, the actuator delay (s).
